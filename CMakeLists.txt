@@ -36,6 +36,7 @@ add_subdirectory(coupling_lib)
 add_subdirectory(common)
 add_subdirectory(circulation_solver)
 add_subdirectory(ep_solver)
+add_subdirectory(preprocess)
 
 enable_testing()
 add_subdirectory(tests)

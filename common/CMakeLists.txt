@@ -1,5 +1,6 @@
 add_library(heart_common STATIC
   csv_writer.cc
+  dealii_mesh.cc
   logger.cc
   program.cc
   progress.cc
@@ -8,5 +9,16 @@ add_library(heart_common STATIC
   timers.cc
 )
 target_include_directories(heart_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(heart_common coupling_lib)
+target_link_libraries(heart_common coupling_lib heart_mesh)
 deal_ii_setup_target(heart_common)
+
+# Meshes, their tags, checks and files, and surface geometry: plain C++ (no deal.II) on gmsh's
+# reader and HDF5, so that every program and the fast unit tests can use it.
+find_library(GMSH_LIBRARY gmsh REQUIRED)
+add_library(heart_mesh STATIC
+  chamber_volume.cc
+  tet_mesh.cc
+)
+target_include_directories(heart_mesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(heart_mesh PUBLIC coupling_lib ${GMSH_LIBRARY})
+target_compile_features(heart_mesh PUBLIC cxx_std_17)

@@ -1,0 +1,64 @@
+#include "dealii_mesh.h"
+
+#include "errors.h"
+
+#include <deal.II/grid/grid_tools.h>
+#include <deal.II/grid/tria_description.h>
+
+#include <limits>
+
+namespace heart
+{
+  void build_triangulation(const TetMesh &mesh, dealii::Triangulation<3> &triangulation)
+  {
+    std::vector<dealii::Point<3>> vertices;
+    vertices.reserve(mesh.points.size());
+    for (const Point3 &p : mesh.points)
+      vertices.emplace_back(p[0], p[1], p[2]);
+    std::vector<dealii::CellData<3>> cells(mesh.cells.size());
+    for (std::size_t c = 0; c < mesh.cells.size(); ++c)
+    {
+      cells[c].vertices    = {mesh.cells[c][0], mesh.cells[c][1], mesh.cells[c][2], mesh.cells[c][3]};
+      cells[c].material_id = mesh.materials[c];
+    }
+    dealii::SubCellData faces;
+    faces.boundary_quads.resize(mesh.faces.size());
+    for (std::size_t f = 0; f < mesh.faces.size(); ++f)
+    {
+      faces.boundary_quads[f].vertices    = {mesh.faces[f][0], mesh.faces[f][1], mesh.faces[f][2]};
+      faces.boundary_quads[f].boundary_id = mesh.face_ids[f];
+    }
+    triangulation.create_triangulation(vertices, cells, faces);
+  }
+
+  void build_distributed(const TetMesh &mesh, dealii::parallel::fullydistributed::Triangulation<3> &triangulation)
+  {
+    dealii::Triangulation<3> serial;
+    build_triangulation(mesh, serial);
+    dealii::GridTools::partition_triangulation(
+      dealii::Utilities::MPI::n_mpi_processes(triangulation.get_communicator()), serial);
+    triangulation.create_triangulation(dealii::TriangulationDescription::Utilities::create_description_from_triangulation(
+      serial, triangulation.get_communicator()));
+  }
+
+  std::vector<unsigned int> vertex_of_dof(const dealii::DoFHandler<3> &dofs, const TetMesh &mesh,
+                                          const dealii::IndexSet &relevant)
+  {
+    constexpr unsigned int    none = std::numeric_limits<unsigned int>::max();
+    std::vector<unsigned int> vertex(relevant.n_elements(), none);
+    // The coarse cell id of a cell is its index in the serial mesh, and its vertices keep the
+    // mesh's order, so local vertex v of the cell is mesh.cells[id][v].
+    for (const auto &cell : dofs.active_cell_iterators())
+    {
+      if (cell->is_artificial())
+        continue;
+      const auto coarse = cell->id().get_coarse_cell_id();
+      for (unsigned int v = 0; v < 4; ++v)
+        vertex[relevant.index_within_set(cell->vertex_dof_index(v, 0))] = mesh.cells[coarse][v];
+    }
+    for (unsigned int v : vertex)
+      if (v == none)
+        throw RunError("vertex_of_dof: a locally relevant DoF is on no local cell (not a P1 DoFHandler?)");
+    return vertex;
+  }
+} // namespace heart

@@ -1,0 +1,89 @@
+#include "fibre_rules.h"
+
+#include "errors.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace heart
+{
+  namespace
+  {
+    constexpr double degree = M_PI / 180;
+
+    double dot(const Point3 &a, const Point3 &b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+    Point3 cross(const Point3 &a, const Point3 &b)
+    {
+      return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+    }
+    Point3 combine(double a, const Point3 &x, double b, const Point3 &y)
+    {
+      return {a * x[0] + b * y[0], a * x[1] + b * y[1], a * x[2] + b * y[2]};
+    }
+    Point3 normalised(const Point3 &x, const char *what)
+    {
+      const double n = std::sqrt(dot(x, x));
+      if (!(n > 1e-300))
+        throw RunError(std::string("fibres: the ") + what + " direction vanishes at a vertex");
+      return {x[0] / n, x[1] / n, x[2] / n};
+    }
+
+    FibreFrame rotate(const Point3 &e_c, const Point3 &e_l, const Point3 &e_t, double alpha, double beta)
+    {
+      FibreFrame frame;
+      frame.f = combine(std::cos(alpha), e_c, std::sin(alpha), e_l);
+      frame.s = combine(std::cos(beta), e_t, std::sin(beta), cross(frame.f, e_t));
+      frame.n = cross(frame.f, frame.s);
+      return frame;
+    }
+  } // namespace
+
+  FibreFrame bayer_frame(double d, const Point3 &grad_d, const Point3 &grad_ab, const FibreAngles &a)
+  {
+    const Point3 e_l = normalised(grad_ab, "apicobasal");
+    const Point3 e_t = normalised(combine(1, grad_d, -dot(grad_d, e_l), e_l), "transmural");
+    const Point3 e_c = cross(e_l, e_t);
+    const double t   = std::clamp(d, 0.0, 1.0);
+    return rotate(e_c, e_l, e_t, degree * (a.helix_endo + (a.helix_epi - a.helix_endo) * t),
+                  degree * (a.sheet_endo + (a.sheet_epi - a.sheet_endo) * t));
+  }
+
+  FibreFrame land_ellipsoid_frame(const Point3 &x, double r_s, double r_l, double w_s, double w_l,
+                                  double helix_endo, double helix_epi)
+  {
+    const double rho = std::hypot(x[0], x[1]);
+    auto level = [&](double t) {
+      const double a = r_s + w_s * t, c = r_l + w_l * t;
+      return rho * rho / (a * a) + x[2] * x[2] / (c * c) - 1;
+    };
+    // level decreases with t (the ellipsoids grow); bisection on [0, 1] after clamping the ends.
+    double lo = 0, hi = 1;
+    if (level(lo) <= 0) hi = lo;
+    else if (level(hi) >= 0) lo = hi;
+    for (int i = 0; i < 60 && hi - lo > 1e-14; ++i)
+    {
+      const double mid = 0.5 * (lo + hi);
+      (level(mid) > 0 ? lo : hi) = mid;
+    }
+    const double t = 0.5 * (lo + hi);
+    const double a = r_s + w_s * t, c = r_l + w_l * t;
+    // x = a sin u cos v, y = a sin u sin v, z = c cos u with u in [-π, 0]: sin u = -ρ / a.
+    const double sin_u = -std::min(1.0, rho / a), cos_u = std::clamp(x[2] / c, -1.0, 1.0);
+    const double v = std::atan2(x[1], x[0]);
+    const Point3 e_u = normalised({a * cos_u * std::cos(v), a * cos_u * std::sin(v), -c * sin_u}, "meridional");
+    // ∂x/∂v = a sin u (-sin v, cos v, 0) with sin u <= 0; its direction stays defined at the apex.
+    const Point3 e_v{std::sin(v), -std::cos(v), 0};
+    const Point3 e_t = cross(e_v, e_u); // completes the right-handed tangent frame (normal)
+    return rotate(e_v, e_u, normalised(e_t, "normal"), degree * (helix_endo + (helix_epi - helix_endo) * t), 0);
+  }
+
+  double helix_angle(const Point3 &f, const Point3 &e_c, const Point3 &e_l)
+  {
+    return std::atan2(dot(f, e_l), dot(f, e_c)) / degree;
+  }
+
+  double buffer_function(double psi, double psi_threshold)
+  {
+    return 0.5 * (1 - std::cos(M_PI * std::min(psi, psi_threshold) / psi_threshold));
+  }
+} // namespace heart

@@ -1,0 +1,39 @@
+#pragma once
+
+#include "tet_mesh.h"
+
+namespace heart
+{
+  /// An orthonormal fibre (f), sheet (s) and sheet-normal (n) frame, n = f x s.
+  struct FibreFrame
+  {
+    Point3 f, s, n;
+  };
+
+  /// Helix and sheet angles in degrees, linear in the transmural depth (0 endo, 1 epi).
+  struct FibreAngles
+  {
+    double helix_endo = 60, helix_epi = -60, sheet_endo = 0, sheet_epi = 0;
+  };
+
+  /// Bayer, Blake, Plank, Trayanova 2012 (Ann Biomed Eng 40:2243), LV part. From the transmural
+  /// depth d and the gradients of d and of the apicobasal coordinate: e_L = ∇ab/|∇ab|, e_T = ∇d
+  /// made orthogonal to e_L, e_C = e_L x e_T (counter-clockwise seen from the base when e_L points
+  /// to the base). The fibre is rotated from e_C towards e_L by the helix angle α(d), the sheet is
+  /// e_T rotated about f by the sheet angle β(d).
+  FibreFrame bayer_frame(double depth, const Point3 &grad_depth, const Point3 &grad_apicobasal,
+                         const FibreAngles &angles);
+
+  /// Land et al. 2015 (Proc R Soc A 471:20150641), problem 3: on the truncated ellipsoid with
+  /// endocardium (r_s, r_l) and epicardium (r_s + w_s, r_l + w_l), the point's transmural
+  /// parameter t solves ρ²/r_s(t)² + z²/r_l(t)² = 1, and the fibre is cos α ê_v + sin α ê_u on the
+  /// parametric tangents (u meridional, v circumferential), α = helix_endo + (helix_epi - helix_endo) t.
+  FibreFrame land_ellipsoid_frame(const Point3 &x, double r_s, double r_l, double w_s, double w_l,
+                                  double helix_endo, double helix_epi);
+
+  /// Angle (degrees) of f from the circumferential direction e_C towards e_L, both as above.
+  double helix_angle(const Point3 &f, const Point3 &e_circumferential, const Point3 &e_longitudinal);
+
+  /// The reference paper's buffer: c_buf = (1 - cos(π min(ψ, ψ_th) / ψ_th)) / 2.
+  double buffer_function(double psi, double psi_threshold);
+} // namespace heart

@@ -1,0 +1,213 @@
+#include "solid_fields.h"
+
+#include "errors.h"
+#include "mesh_tags.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+namespace heart
+{
+  namespace
+  {
+    double distance(const Point3 &a, const Point3 &b) { return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]); }
+
+    /// Vertices (of `mesh`) on faces with the given id.
+    std::vector<unsigned int> face_vertices(const TetMesh &mesh, unsigned int id)
+    {
+      std::set<unsigned int> v;
+      for (std::size_t f = 0; f < mesh.faces.size(); ++f)
+        if (mesh.face_ids[f] == id)
+          v.insert(mesh.faces[f].begin(), mesh.faces[f].end());
+      return {v.begin(), v.end()};
+    }
+
+    /// Vertices of cells of one material.
+    std::set<unsigned int> material_vertices(const TetMesh &mesh, unsigned int material)
+    {
+      std::set<unsigned int> v;
+      for (std::size_t c = 0; c < mesh.cells.size(); ++c)
+        if (mesh.materials[c] == material)
+          v.insert(mesh.cells[c].begin(), mesh.cells[c].end());
+      return v;
+    }
+
+    std::vector<unsigned int> shared(const std::set<unsigned int> &a, const std::set<unsigned int> &b)
+    {
+      std::vector<unsigned int> out;
+      std::set_intersection(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(out));
+      return out;
+    }
+
+    /// A chamber wall as its own mesh with its map to the parent's vertices.
+    struct Wall
+    {
+      TetMesh                   mesh;
+      std::vector<unsigned int> parent;
+    };
+
+    Wall wall(const TetMesh &solid, unsigned int material)
+    {
+      Wall w;
+      w.mesh = submesh(solid, [material](unsigned int m) { return m == material; }, &w.parent);
+      return w;
+    }
+
+    std::vector<unsigned int> to_local(const Wall &w, const std::vector<unsigned int> &parent_vertices)
+    {
+      std::vector<int> local(*std::max_element(w.parent.begin(), w.parent.end()) + 1, -1);
+      for (std::size_t i = 0; i < w.parent.size(); ++i)
+        local[w.parent[i]] = int(i);
+      std::vector<unsigned int> out;
+      for (unsigned int v : parent_vertices)
+        if (v < local.size() && local[v] >= 0)
+          out.push_back(unsigned(local[v]));
+      return out;
+    }
+
+    void set_frame(std::vector<PointField> &f, unsigned int v, const FibreFrame &frame)
+    {
+      for (int d = 0; d < 3; ++d)
+      {
+        f[0].values[3 * v + d] = frame.f[d];
+        f[1].values[3 * v + d] = frame.s[d];
+        f[2].values[3 * v + d] = frame.n[d];
+      }
+    }
+  } // namespace
+
+  SolidFields compute_solid_fields(MPI_Comm comm, const TetMesh &solid, const SolidFieldSettings &s, Timers &timers)
+  {
+    const std::size_t n = solid.points.size();
+    SolidFields       out;
+    out.fields = {{"f0", 3, std::vector<double>(3 * n)}, {"s0", 3, std::vector<double>(3 * n)},
+                  {"n0", 3, std::vector<double>(3 * n)}};
+    // Isotropic and non-excitable tissue (ring, aorta) gets the Cartesian basis: any orthonormal
+    // frame is valid there, and a constant one is the simplest to check.
+    for (std::size_t v = 0; v < n; ++v)
+      set_frame(out.fields, v, {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}});
+
+    const std::set<unsigned int> lv = material_vertices(solid, tags::solid_lv), la = material_vertices(solid, tags::solid_la),
+                                 ring = material_vertices(solid, tags::solid_ring);
+    if (s.land_ellipsoid)
+    {
+      for (std::size_t v = 0; v < n; ++v)
+      {
+        const Point3 x{1e3 * solid.points[v][0], 1e3 * solid.points[v][1], 1e3 * solid.points[v][2]};
+        set_frame(out.fields, v, land_ellipsoid_frame(x, s.land_r_s, s.land_r_l, s.land_w_s, s.land_w_l,
+                                                      s.land_helix_endo, s.land_helix_epi));
+      }
+      return out;
+    }
+    if (lv.empty())
+      return out;
+
+    // --- LV: Bayer et al. 2012 --------------------------------------------------------------
+    const Wall lv_wall = wall(solid, tags::solid_lv);
+    std::vector<unsigned int> base = ring.empty() ? face_vertices(solid, tags::base) : shared(lv, ring);
+    if (base.empty())
+      throw InputError("preprocessing: the LV has no base (no faces tagged " + std::to_string(tags::base) +
+                       " and no ring subdomain " + std::to_string(tags::solid_ring) + ")");
+    for (unsigned int v : base)
+      for (int d = 0; d < 3; ++d)
+        out.base_centre[d] += solid.points[v][d] / base.size();
+    // The apex: the LV vertex farthest from the base centre.
+    unsigned int apex = *lv.begin();
+    for (unsigned int v : lv)
+      if (distance(solid.points[v], out.base_centre) > distance(solid.points[apex], out.base_centre))
+        apex = v;
+    out.apex = solid.points[apex];
+    const double length = distance(out.apex, out.base_centre);
+    std::vector<unsigned int> apex_region;
+    for (unsigned int v : lv)
+      if (distance(solid.points[v], out.apex) < 0.05 * length)
+        apex_region.push_back(v);
+
+    LaplaceProblem lv_laplace(comm, lv_wall.mesh, timers);
+    const auto endo = to_local(lv_wall, face_vertices(solid, tags::sigma));
+    const auto epi  = to_local(lv_wall, face_vertices(solid, tags::epicardium));
+    const std::vector<double> ab = lv_laplace.solve({{to_local(lv_wall, base), 1}, {to_local(lv_wall, apex_region), 0}}, "LV apicobasal");
+    out.log.push_back("LV apicobasal: " + std::to_string(lv_laplace.last_iterations()) + " CG iterations");
+    const std::vector<double> depth = lv_laplace.solve({{endo, 0}, {epi, 1}}, "LV transmural");
+    out.log.push_back("LV transmural: " + std::to_string(lv_laplace.last_iterations()) + " CG iterations");
+    const auto grad_ab = vertex_gradient(lv_wall.mesh, ab), grad_depth = vertex_gradient(lv_wall.mesh, depth);
+
+    PointField ab_field{"apicobasal", 1, std::vector<double>(n, -1)}, depth_field{"transmural", 1, std::vector<double>(n, -1)};
+    for (std::size_t i = 0; i < lv_wall.parent.size(); ++i)
+    {
+      const unsigned int v = lv_wall.parent[i];
+      set_frame(out.fields, v, bayer_frame(depth[i], grad_depth[i], grad_ab[i], s.lv_angles));
+      ab_field.values[v]    = ab[i];
+      depth_field.values[v] = depth[i];
+    }
+    out.fields.push_back(ab_field);
+    out.fields.push_back(depth_field);
+
+    // --- Stimulation points: the endocardial vertex nearest to each rule ---------------------
+    const Point3 axis{(out.base_centre[0] - out.apex[0]) / length, (out.base_centre[1] - out.apex[1]) / length,
+                      (out.base_centre[2] - out.apex[2]) / length};
+    for (const auto &[target_ab, angle] : s.stimulus_rules)
+    {
+      double       best = 1e300;
+      unsigned int pick = 0;
+      for (unsigned int i : endo)
+      {
+        const Point3 &p = lv_wall.mesh.points[i];
+        Point3        r{p[0] - out.base_centre[0], p[1] - out.base_centre[1], p[2] - out.base_centre[2]};
+        const double  along = r[0] * axis[0] + r[1] * axis[1] + r[2] * axis[2];
+        for (int d = 0; d < 3; ++d) r[d] -= along * axis[d];
+        double dtheta = std::atan2(r[1], r[0]) - angle * M_PI / 180;
+        dtheta        = std::remainder(dtheta, 2 * M_PI);
+        const double score = std::pow(ab[i] - target_ab, 2) + std::pow(dtheta / M_PI, 2);
+        if (score < best)
+          best = score, pick = i;
+      }
+      out.stimulus_points.push_back(lv_wall.mesh.points[pick]);
+    }
+
+    if (ring.empty())
+      return out;
+
+    // --- LA: a simplified Piersanti et al. 2021 rule (docs/geometry.md) ----------------------
+    std::vector<double> la_coordinate(n, 0);
+    if (!la.empty())
+    {
+      const Wall la_wall = wall(solid, tags::solid_la);
+      LaplaceProblem la_laplace(comm, la_wall.mesh, timers);
+      const std::vector<double> ell = la_laplace.solve(
+        {{to_local(la_wall, shared(la, ring)), 0}, {to_local(la_wall, face_vertices(solid, tags::solid_pv)), 1}}, "LA ring-to-veins");
+      const std::vector<double> la_depth = la_laplace.solve(
+        {{to_local(la_wall, face_vertices(solid, tags::sigma)), 0}, {to_local(la_wall, face_vertices(solid, tags::epicardium)), 1}},
+        "LA transmural");
+      const auto g_ell = vertex_gradient(la_wall.mesh, ell), g_depth = vertex_gradient(la_wall.mesh, la_depth);
+      for (std::size_t i = 0; i < la_wall.parent.size(); ++i)
+      {
+        const unsigned int v = la_wall.parent[i];
+        if (!lv.count(v))
+          set_frame(out.fields, v, bayer_frame(la_depth[i], g_depth[i], g_ell[i], {0, 0, 0, 0}));
+        la_coordinate[v] = ell[i];
+      }
+      out.log.push_back("LA: 2 Laplace problems");
+    }
+
+    // --- ψ and c_buf (reference paper section 2.4.2) ----------------------------------------
+    std::vector<unsigned int> far;
+    for (std::size_t i = 0; i < lv_wall.parent.size(); ++i)
+      if (ab[i] < s.apical_fraction)
+        far.push_back(lv_wall.parent[i]);
+    for (unsigned int v : la)
+      if (!ring.count(v) && la_coordinate[v] > s.far_la_fraction)
+        far.push_back(v);
+    LaplaceProblem solid_laplace(comm, solid, timers);
+    const std::vector<double> psi = solid_laplace.solve({{{ring.begin(), ring.end()}, 0}, {far, 1}}, "buffer ψ");
+    out.log.push_back("buffer psi: " + std::to_string(solid_laplace.last_iterations()) + " CG iterations");
+    PointField psi_field{"psi", 1, psi}, c_buf{"c_buf", 1, std::vector<double>(n, 0)};
+    for (std::size_t v = 0; v < n; ++v)
+      c_buf.values[v] = lv.count(v) ? buffer_function(psi[v], s.psi_threshold_lv)
+                        : la.count(v) ? buffer_function(psi[v], s.psi_threshold_la) : 0;
+    out.fields.push_back(psi_field);
+    out.fields.push_back(c_buf);
+    return out;
+  }
+} // namespace heart
