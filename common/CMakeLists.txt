@@ -17,6 +17,7 @@ deal_ii_setup_target(heart_common)
 find_library(GMSH_LIBRARY gmsh REQUIRED)
 add_library(heart_mesh STATIC
   chamber_volume.cc
+  signed_distance.cc
   tet_mesh.cc
 )
 target_include_directories(heart_mesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

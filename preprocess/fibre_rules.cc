@@ -38,10 +38,14 @@ namespace heart
     }
   } // namespace
 
-  FibreFrame bayer_frame(double d, const Point3 &grad_d, const Point3 &grad_ab, const FibreAngles &a)
+  FibreFrame bayer_frame(double d, const Point3 &grad_d, const Point3 &grad_ab, const FibreAngles &a,
+                         const Point3 &fallback)
   {
-    const Point3 e_l = normalised(grad_ab, "apicobasal");
-    const Point3 e_t = normalised(combine(1, grad_d, -dot(grad_d, e_l), e_l), "transmural");
+    // The wall normal first, then the longitudinal direction within the wall's tangent plane:
+    // Bayer et al. orthogonalise the other way round, which tilts the fibres out of the wall
+    // where ∇ab is not tangent to it (near the apex: helix angles off by up to 3° at h = 5 mm).
+    const Point3 e_t = normalised(dot(grad_d, grad_d) > 0 ? grad_d : fallback, "transmural");
+    const Point3 e_l = normalised(combine(1, grad_ab, -dot(grad_ab, e_t), e_t), "apicobasal");
     const Point3 e_c = cross(e_l, e_t);
     const double t   = std::clamp(d, 0.0, 1.0);
     return rotate(e_c, e_l, e_t, degree * (a.helix_endo + (a.helix_epi - a.helix_endo) * t),

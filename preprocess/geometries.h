@@ -43,7 +43,7 @@ namespace heart
   {
     double lv_endo_radius = 27.5, lv_endo_length = 62, lv_wall = 10, lv_base_height = 14;
     double ring_thickness = 4;
-    double mitral_radius = 11.5, aortic_radius = 12.5, orifice_gap = 3.6;
+    double mitral_radius = 11.5, aortic_radius = 12.5, orifice_gap = 3.5;
     double la_semi_axes[3] = {20, 24, 18};
     double la_wall = 2.5, la_clearance = 3;
     double pv_radius = 5, pv_length = 10;

@@ -43,6 +43,11 @@ namespace heart
       if (std::find(objects.begin(), objects.end(), entity) == objects.end())
         leftovers.push_back(entity);
     gmsh::model::occ::remove(leftovers, true);
+    if (objects.size() == 1) // nothing to make conforming, and gmsh refuses a lone fragment
+    {
+      gmsh::model::occ::synchronize();
+      return;
+    }
     gmsh::vectorpair                 out;
     std::vector<gmsh::vectorpair>    map;
     gmsh::model::occ::fragment(objects, {}, out, map);

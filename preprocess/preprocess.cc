@@ -216,7 +216,10 @@ namespace heart::preprocessing
             throw InputError(scene.file, "Geometry/User meshes", file, "the mesh file does not exist");
       if (kind == "user meshes" && user_solid.empty() && user_fluid.empty())
         throw InputError(scene.file, "Geometry/User meshes/Solid mesh", "", "give a solid or a fluid mesh");
-      fields.land_ellipsoid = kind == "land ellipsoid";
+      using Rule  = SolidFieldSettings::Rule;
+      fields.rule = kind == "land ellipsoid" ? Rule::land_ellipsoid
+                    : kind == "niederer slab" || kind == "land beam" || kind == "elastic tube" ? Rule::cartesian
+                                                                                              : Rule::laplace_dirichlet;
     }
 
     void run(RunContext &context) override;
@@ -310,7 +313,16 @@ namespace heart::preprocessing
     // gmsh is serial: rank 0 builds, every rank then holds the (setup-time) mesh.
     Geometry g;
     if (rank == 0)
-      g = build(context);
+    {
+      try
+      {
+        g = build(context);
+      }
+      catch (const std::string &message) // gmsh reports its own errors this way
+      {
+        throw RunError("gmsh failed while building the '" + kind + "' geometry: " + message);
+      }
+    }
     broadcast(g.mesh.points, context.comm);
     broadcast(g.mesh.cells, context.comm);
     broadcast(g.mesh.materials, context.comm);

@@ -66,6 +66,16 @@ namespace heart
       return out;
     }
 
+    /// Direction from the axis through a and b to x (outward from a chamber's long axis).
+    Point3 radial(const Point3 &x, const Point3 &a, const Point3 &b)
+    {
+      const Point3 axis{b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+      const Point3 r{x[0] - a[0], x[1] - a[1], x[2] - a[2]};
+      const double t = (r[0] * axis[0] + r[1] * axis[1] + r[2] * axis[2]) /
+                       (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]);
+      return {r[0] - t * axis[0], r[1] - t * axis[1], r[2] - t * axis[2]};
+    }
+
     void set_frame(std::vector<PointField> &f, unsigned int v, const FibreFrame &frame)
     {
       for (int d = 0; d < 3; ++d)
@@ -90,7 +100,9 @@ namespace heart
 
     const std::set<unsigned int> lv = material_vertices(solid, tags::solid_lv), la = material_vertices(solid, tags::solid_la),
                                  ring = material_vertices(solid, tags::solid_ring);
-    if (s.land_ellipsoid)
+    if (s.rule == SolidFieldSettings::Rule::cartesian)
+      return out;
+    if (s.rule == SolidFieldSettings::Rule::land_ellipsoid)
     {
       for (std::size_t v = 0; v < n; ++v)
       {
@@ -133,20 +145,30 @@ namespace heart
     out.log.push_back("LV transmural: " + std::to_string(lv_laplace.last_iterations()) + " CG iterations");
     const auto grad_ab = vertex_gradient(lv_wall.mesh, ab), grad_depth = vertex_gradient(lv_wall.mesh, depth);
 
+    // The apicobasal Laplace solution has a point-like Dirichlet set at the apex, so it is far
+    // from linear; it gives e_L only. Positions along the LV (stimulus rules, apical ψ region)
+    // use the normalised projection on the apex-to-base axis instead.
+    const Point3 axis{(out.base_centre[0] - out.apex[0]) / length, (out.base_centre[1] - out.apex[1]) / length,
+                      (out.base_centre[2] - out.apex[2]) / length};
+    std::vector<double> axial(lv_wall.parent.size());
+    for (std::size_t i = 0; i < axial.size(); ++i)
+    {
+      const Point3 &p = lv_wall.mesh.points[i];
+      axial[i] = ((p[0] - out.apex[0]) * axis[0] + (p[1] - out.apex[1]) * axis[1] + (p[2] - out.apex[2]) * axis[2]) / length;
+    }
     PointField ab_field{"apicobasal", 1, std::vector<double>(n, -1)}, depth_field{"transmural", 1, std::vector<double>(n, -1)};
     for (std::size_t i = 0; i < lv_wall.parent.size(); ++i)
     {
       const unsigned int v = lv_wall.parent[i];
-      set_frame(out.fields, v, bayer_frame(depth[i], grad_depth[i], grad_ab[i], s.lv_angles));
-      ab_field.values[v]    = ab[i];
+      set_frame(out.fields, v, bayer_frame(depth[i], grad_depth[i], grad_ab[i], s.lv_angles,
+                                           radial(solid.points[v], out.apex, out.base_centre)));
+      ab_field.values[v]    = axial[i];
       depth_field.values[v] = depth[i];
     }
     out.fields.push_back(ab_field);
     out.fields.push_back(depth_field);
 
     // --- Stimulation points: the endocardial vertex nearest to each rule ---------------------
-    const Point3 axis{(out.base_centre[0] - out.apex[0]) / length, (out.base_centre[1] - out.apex[1]) / length,
-                      (out.base_centre[2] - out.apex[2]) / length};
     for (const auto &[target_ab, angle] : s.stimulus_rules)
     {
       double       best = 1e300;
@@ -159,7 +181,7 @@ namespace heart
         for (int d = 0; d < 3; ++d) r[d] -= along * axis[d];
         double dtheta = std::atan2(r[1], r[0]) - angle * M_PI / 180;
         dtheta        = std::remainder(dtheta, 2 * M_PI);
-        const double score = std::pow(ab[i] - target_ab, 2) + std::pow(dtheta / M_PI, 2);
+        const double score = std::pow(axial[i] - target_ab, 2) + std::pow(dtheta / M_PI, 2);
         if (score < best)
           best = score, pick = i;
       }
@@ -174,6 +196,14 @@ namespace heart
     if (!la.empty())
     {
       const Wall la_wall = wall(solid, tags::solid_la);
+      Point3     la_centre{0, 0, 0}, la_ring_centre{0, 0, 0};
+      const auto la_ring = shared(la, ring);
+      for (unsigned int v : la)
+        for (int d = 0; d < 3; ++d)
+          la_centre[d] += solid.points[v][d] / la.size();
+      for (unsigned int v : la_ring)
+        for (int d = 0; d < 3; ++d)
+          la_ring_centre[d] += solid.points[v][d] / la_ring.size();
       LaplaceProblem la_laplace(comm, la_wall.mesh, timers);
       const std::vector<double> ell = la_laplace.solve(
         {{to_local(la_wall, shared(la, ring)), 0}, {to_local(la_wall, face_vertices(solid, tags::solid_pv)), 1}}, "LA ring-to-veins");
@@ -185,7 +215,8 @@ namespace heart
       {
         const unsigned int v = la_wall.parent[i];
         if (!lv.count(v))
-          set_frame(out.fields, v, bayer_frame(la_depth[i], g_depth[i], g_ell[i], {0, 0, 0, 0}));
+          set_frame(out.fields, v, bayer_frame(la_depth[i], g_depth[i], g_ell[i], {0, 0, 0, 0},
+                                               radial(solid.points[v], la_centre, la_ring_centre)));
         la_coordinate[v] = ell[i];
       }
       out.log.push_back("LA: 2 Laplace problems");
@@ -194,7 +225,7 @@ namespace heart
     // --- ψ and c_buf (reference paper section 2.4.2) ----------------------------------------
     std::vector<unsigned int> far;
     for (std::size_t i = 0; i < lv_wall.parent.size(); ++i)
-      if (ab[i] < s.apical_fraction)
+      if (axial[i] < s.apical_fraction)
         far.push_back(lv_wall.parent[i]);
     for (unsigned int v : la)
       if (!ring.count(v) && la_coordinate[v] > s.far_la_fraction)

@@ -21,8 +21,9 @@ namespace heart
     /// Stimulation points on the LV endocardium: (apicobasal coordinate, angle about the long
     /// axis from +x in degrees) each.
     std::vector<std::pair<double, double>> stimulus_rules;
-    /// Land problem 3: the analytic ellipsoid rule instead of the Laplace-Dirichlet one.
-    bool   land_ellipsoid = false;
+    /// Which fibre rule: Laplace-Dirichlet (Bayer/Piersanti), the analytic one of Land problem 3,
+    /// or the Cartesian frame f0 = x (the Niederer slab and the Land beam).
+    enum class Rule { laplace_dirichlet, land_ellipsoid, cartesian } rule = Rule::laplace_dirichlet;
     double land_r_s = 7, land_r_l = 17, land_w_s = 3, land_w_l = 3; ///< mm
     double land_helix_endo = 90, land_helix_epi = -90;
   };

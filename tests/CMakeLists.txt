@@ -45,3 +45,15 @@ set_tests_properties(niederer_p2 PROPERTIES LABELS long TIMEOUT 1800
   ENVIRONMENT "HEART_BUILD_DIR=${CMAKE_BINARY_DIR};HEART_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 set_tests_properties(cli PROPERTIES LABELS unit)
 set_tests_properties(launcher PROPERTIES LABELS verification)
+
+# Meshes, volumes and signed distance: plain C++ on heart_mesh.
+add_executable(mesh_tests common/test_tet_mesh.cc common/test_signed_distance.cc)
+target_link_libraries(mesh_tests heart_mesh GTest::gtest GTest::gtest_main)
+gtest_discover_tests(mesh_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# Generated cases and rule-based fields (gmsh + deal.II; its own main for MPI).
+add_executable(preprocess_tests preprocess/test_preprocess.cc)
+target_link_libraries(preprocess_tests preprocessing GTest::gtest)
+deal_ii_setup_target(preprocess_tests)
+target_compile_options(preprocess_tests PRIVATE -Wno-missing-braces)
+gtest_discover_tests(preprocess_tests PROPERTIES LABELS verification DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,187 @@
+// Mesh checks, files and the chamber volume on hand-made meshes with known answers.
+
+#include "chamber_volume.h"
+#include "errors.h"
+#include "tet_mesh.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+using namespace heart;
+
+namespace
+{
+  /// The unit cube split into 6 positive tetrahedra around the diagonal 0-6 (Kuhn), material 1,
+  /// its 12 boundary triangles tagged 20 (z = 0 face: 7).
+  TetMesh cube()
+  {
+    TetMesh m;
+    for (int k = 0; k < 8; ++k)
+      m.points.push_back({double(k & 1), double((k >> 1) & 1), double((k >> 2) & 1)});
+    const unsigned int paths[6][2] = {{1, 3}, {1, 5}, {2, 3}, {2, 6}, {4, 5}, {4, 6}};
+    for (const auto &p : paths)
+    {
+      m.cells.push_back({0, p[0], p[1], 7});
+      if (signed_volume(m, m.cells.size() - 1) < 0)
+        std::swap(m.cells.back()[1], m.cells.back()[2]);
+      m.materials.push_back(1);
+    }
+    for (const auto &c : m.cells)
+      for (int skip = 0; skip < 4; ++skip)
+      {
+        std::array<unsigned int, 3> f;
+        for (int i = 0, k = 0; i < 4; ++i)
+          if (i != skip)
+            f[k++] = c[i];
+        bool on_boundary = false;
+        for (int d = 0; d < 3; ++d)
+        {
+          const double x = m.points[f[0]][d];
+          on_boundary = on_boundary || (x == m.points[f[1]][d] && x == m.points[f[2]][d]);
+        }
+        if (on_boundary)
+        {
+          m.faces.push_back(f);
+          m.face_ids.push_back(m.points[f[0]][2] == 0 && m.points[f[1]][2] == 0 && m.points[f[2]][2] == 0 ? 7 : 20);
+        }
+      }
+    return m;
+  }
+
+  std::string temporary(const std::string &name) { return (std::filesystem::temp_directory_path() / name).string(); }
+} // namespace
+
+TEST(TetMesh, RegularTetrahedronHasQualityOne)
+{
+  TetMesh m;
+  m.points = {{1, 1, 1}, {1, -1, -1}, {-1, 1, -1}, {-1, -1, 1}};
+  m.cells  = {{0, 1, 2, 3}};
+  if (signed_volume(m, 0) < 0)
+    std::swap(m.cells[0][1], m.cells[0][2]);
+  EXPECT_NEAR(mean_ratio(m, 0), 1, 1e-14);
+  EXPECT_NEAR(signed_volume(m, 0), 8.0 / 3, 1e-14);
+}
+
+TEST(TetMesh, CubeStatisticsAndValidation)
+{
+  const TetMesh        m = cube();
+  const MeshStatistics s = statistics(m);
+  EXPECT_EQ(s.n_cells, 6u);
+  EXPECT_NEAR(s.volume, 1, 1e-14);
+  EXPECT_NEAR(s.h_min, 1, 1e-14);
+  EXPECT_NEAR(s.h_max, std::sqrt(3), 1e-14);
+  EXPECT_EQ(m.faces.size(), 12u);
+  EXPECT_NO_THROW(validate(m, "cube", {{1}, {7, 20}, 0.1}));
+}
+
+TEST(TetMesh, ValidationNamesTheProblem)
+{
+  TetMesh m = cube();
+  try
+  {
+    validate(m, "cube.msh", {{1, 2}, {}, 0.1});
+    FAIL();
+  }
+  catch (const InputError &e)
+  {
+    EXPECT_NE(std::string(e.what()).find("cube.msh: no cell has the required subdomain tag 2"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(validate(m, "cube", {{1}, {99}, 0.1}), InputError);
+  std::swap(m.cells[3][1], m.cells[3][2]); // invert one cell
+  try
+  {
+    validate(m, "cube", {{1}, {}, 0.1});
+    FAIL();
+  }
+  catch (const InputError &e)
+  {
+    EXPECT_NE(std::string(e.what()).find("cell 3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("inverted"), std::string::npos) << e.what();
+  }
+  TetMesh stray = cube();
+  stray.faces.push_back({0, 3, 5}); // three vertices of the mesh, not a cell face
+  stray.face_ids.push_back(20);
+  EXPECT_THROW(validate(stray, "cube", {{1}, {}, 0.1}), InputError);
+}
+
+TEST(TetMesh, ConformityOnSigma)
+{
+  const TetMesh a = cube();
+  TetMesh       b = cube();
+  EXPECT_NO_THROW(check_conforming(a, "a", b, "b", 20, 1e-9));
+  b.points[7][0] += 1e-6; // one interface vertex moved beyond the tolerance
+  try
+  {
+    check_conforming(a, "a.msh", b, "b.msh", 20, 1e-9);
+    FAIL();
+  }
+  catch (const InputError &e)
+  {
+    EXPECT_NE(std::string(e.what()).find("do not conform"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("(1, 1, 1)"), std::string::npos) << e.what();
+  }
+}
+
+TEST(TetMesh, MshAndVtuFilesKeepVerticesCellsAndTags)
+{
+  const TetMesh m = cube();
+  for (const std::string ext : {".msh", ".vtu"})
+  {
+    const std::string file = temporary("heart_cube" + ext);
+    if (ext == ".msh")
+      write_msh(m, file);
+    else
+      write_vtu(m, file);
+    const TetMesh r = read_mesh(file, {{1, 4}});
+    ASSERT_EQ(r.cells.size(), m.cells.size()) << ext;
+    for (std::size_t c = 0; c < m.cells.size(); ++c)
+    {
+      EXPECT_EQ(r.materials[c], 4u) << "tag map applied";
+      for (int i = 0; i < 4; ++i)
+        for (int d = 0; d < 3; ++d)
+          EXPECT_EQ(r.points[r.cells[c][i]][d], m.points[m.cells[c][i]][d]);
+    }
+    if (ext == ".msh")
+    {
+      ASSERT_EQ(r.faces.size(), m.faces.size());
+      EXPECT_EQ(std::count(r.face_ids.begin(), r.face_ids.end(), 7u), 2);
+    }
+    std::remove(file.c_str());
+  }
+  EXPECT_THROW(read_mesh(temporary("heart_no_such_mesh.msh"), {}), InputError);
+  EXPECT_THROW(parse_tag_map("7:1, 8", "Tag map"), InputError);
+  EXPECT_EQ(parse_tag_map(" 7:1, 8:20 ", "Tag map").at(8), 20u);
+}
+
+TEST(TetMesh, FieldsRoundTripAndLengthCheck)
+{
+  const std::string file = temporary("heart_fields.h5");
+  write_fields(file, {{"f0", 3, {1, 0, 0, 0, 1, 0}}, {"psi", 1, {0.25, 0.75}}});
+  const PointField f0 = read_field(file, "f0", 2);
+  EXPECT_EQ(f0.components, 3u);
+  EXPECT_EQ(f0.values[4], 1);
+  EXPECT_EQ(read_field(file, "psi", 2).values[1], 0.75);
+  EXPECT_THROW(read_field(file, "psi", 3), InputError);
+  EXPECT_THROW(read_field(file, "c_buf", 2), InputError);
+  std::remove(file.c_str());
+}
+
+TEST(ChamberVolume, ClosedCubeAndCubeWithOpenLid)
+{
+  const TetMesh m = cube();
+  // Outward faces of the cells: the enclosed volume of the cube itself is +1.
+  auto all = oriented_faces(m, 20);
+  const auto lid = oriented_faces(m, 7);
+  all.insert(all.end(), lid.begin(), lid.end());
+  EXPECT_NEAR(enclosed_volume(m.points, all), 1, 1e-14);
+  // Without the z = 0 face the open square loop is closed by a fan: still exact.
+  EXPECT_NEAR(enclosed_volume(m.points, oriented_faces(m, 20)), 1, 1e-14);
+  // Deformed coordinates: stretch z by 2.
+  std::vector<Point3> stretched = m.points;
+  for (Point3 &p : stretched)
+    p[2] *= 2;
+  EXPECT_NEAR(enclosed_volume(stretched, oriented_faces(m, 20)), 2, 1e-14);
+}
