@@ -154,6 +154,14 @@ namespace heart
                       "not only rank 0.");
     prm.leave_subsection();
 
+    prm.enter_subsection("Case");
+    prm.declare_entry("Folder", "", dealii::Patterns::Anything(),
+                      "Case folder (docs/geometry.md) the solvers read; empty: the scene needs none.");
+    prm.declare_entry("Preprocessing scene", "", dealii::Patterns::Anything(),
+                      "Scene that builds the case folder; ./heart run runs it first when the folder "
+                      "is missing or older than that scene.");
+    prm.leave_subsection();
+
     prm.enter_subsection("Coupling");
     prm.declare_entry("Deadline", "0", Double(0, 1e6),
                       "Longest wait for a partner's data [s] before the run stops with a "
@@ -240,6 +248,14 @@ namespace heart
     output_every  = prm.get_integer("Output every");
     log_all_ranks = prm.get_bool("Log all ranks");
     prm.leave_subsection();
+    prm.enter_subsection("Case");
+    case_folder = trim(prm.get("Folder"));
+    case_scene  = trim(prm.get("Preprocessing scene"));
+    prm.leave_subsection();
+    if (!case_scene.empty() && !std::filesystem::exists(case_scene))
+      throw InputError(scene_file, "Case/Preprocessing scene", case_scene, "the file does not exist");
+    if (!case_scene.empty() && case_folder.empty())
+      throw InputError(scene_file, "Case/Folder", "", "a preprocessing scene needs the folder it writes");
     prm.enter_subsection("Coupling");
     deadline         = prm.get_double("Deadline");
     failure_grace    = prm.get_double("Failure grace");

@@ -34,6 +34,9 @@ namespace heart
     unsigned int output_every   = 1;    ///< write time series every k steps
     bool         log_all_ranks  = false;
 
+    std::string case_folder;          ///< case folder the solvers read (docs/geometry.md)
+    std::string case_scene;           ///< scene that builds it, run first by the launcher
+
     double deadline           = 0;    ///< [s]; 0: automatic
     double failure_grace      = 2.0;  ///< [s]
     bool   record             = false;

@@ -4,6 +4,8 @@
 
 #include "activation_map.h"
 #include "csv_writer.h"
+#include "mesh_tags.h"
+#include "tet_mesh.h"
 #include "errors.h"
 #include "monodomain.h"
 #include "program.h"
@@ -53,6 +55,9 @@ namespace heart::ep
     void declare_parameters(dealii::ParameterHandler &prm) const override
     {
       using namespace dealii::Patterns;
+      prm.declare_entry("Mesh", "slab", Selection("slab|case"),
+                        "slab: the box below. case: the LV subdomain of the case folder's solid mesh "
+                        "(Case/Folder), with its fibres; Mesh size is then only the probe tolerance.");
       prm.declare_entry("Slab lower corner", "0,0,0", Anything(), "Box geometry [m].");
       prm.declare_entry("Slab upper corner", "0.02,0.007,0.003", Anything(),
                         "Default: the Niederer 2011 slab, 20 x 7 x 3 mm.");
@@ -73,7 +78,8 @@ namespace heart::ep
       prm.declare_entry("Stimulus shape", "box", Selection("box|gaussian"),
                         "box: the corners below (Niederer). gaussian: the reference paper's sum "
                         "of Gaussians around Stimulus points with Stimulus radius.");
-      prm.declare_entry("Stimulus points", "", Anything(), "Points [m] separated by ';'.");
+      prm.declare_entry("Stimulus points", "", Anything(),
+                        "Points [m] separated by ';', or 'case' for the case folder's stimulation points.");
       prm.declare_entry("Stimulus radius", "1e-3", Double(1e-9), "sigma_app [m].");
       prm.declare_entry("Stimulus repeats every beat", "false", Bool(),
                         "Repeat the stimulus every heartbeat period of Time/Heart rate.");
@@ -146,9 +152,16 @@ namespace heart::ep
       stimulus.shape     = prm.get("Stimulus shape") == "box" ? Stimulus::Shape::box : Stimulus::Shape::gaussian;
       stimulus.radius    = prm.get_double("Stimulus radius");
       stimulus.period    = prm.get_bool("Stimulus repeats every beat") ? scene.heartbeat_period() : 0.0;
+      from_case = prm.get("Mesh") == "case";
+      if (from_case && scene.case_folder.empty())
+        throw InputError(f, "Case/Folder", "", "Electrophysiology/Mesh = case needs the case folder");
+      case_folder = scene.case_folder;
       stimulus.points.clear();
-      for (const auto &text : dealii::Utilities::split_string_list(prm.get("Stimulus points"), ';'))
-        stimulus.points.push_back(parse_point(text, f, "Electrophysiology/Stimulus points"));
+      if (prm.get("Stimulus points") == "case")
+        stimulus.points = case_stimulus_points(f);
+      else
+        for (const auto &text : dealii::Utilities::split_string_list(prm.get("Stimulus points"), ';'))
+          stimulus.points.push_back(parse_point(text, f, "Electrophysiology/Stimulus points"));
       if (stimulus.shape == Stimulus::Shape::gaussian && stimulus.points.empty())
         throw InputError(f, "Electrophysiology/Stimulus points", "",
                          "a gaussian stimulus needs at least one point");
@@ -191,7 +204,7 @@ namespace heart::ep
       if (probe_names.size() != probes.size())
         throw InputError(f, "Electrophysiology/Probe names", prm.get("Probe names"),
                          "needs one name per probe (" + std::to_string(probes.size()) + ")");
-      for (unsigned int d = 0; d < 3; ++d)
+      for (unsigned int d = 0; d < 3 && !from_case; ++d)
         if (upper[d] - lower[d] < mesh_size)
           throw InputError(f, "Electrophysiology/Slab upper corner", prm.get("Slab upper corner"),
                            "the slab must be at least one mesh size thick in every direction");
@@ -207,6 +220,9 @@ namespace heart::ep
     std::vector<double> probe_values(const std::vector<double> &field, MPI_Comm comm) const;
     void                write_summary(const RunContext &context, const Monodomain &model,
                                       const ActivationMap &map, long steps) const;
+    /// The LV of the case folder's solid mesh with its fibre frame.
+    void                load_case(Monodomain &model) const;
+    std::vector<Point<3>> case_stimulus_points(const std::string &scene_file) const;
 
     MonodomainParameters  p;
     Point<3>              lower, upper;
@@ -215,11 +231,52 @@ namespace heart::ep
     std::vector<Point<3>> probes;
     std::vector<std::string> probe_names;
     std::vector<long>     probe_nodes;
-    bool                  single_cell = false, field_output = true;
+    bool                  single_cell = false, field_output = true, from_case = false;
+    std::string           case_folder;
     unsigned int          substeps    = 1;
     PacingProtocol        protocol;
     PacingOptions         pacing;
   };
+
+  void EpSolver::load_case(Monodomain &model) const
+  {
+    const std::string file = case_folder + "/solid.msh";
+    const TetMesh     solid = read_mesh(file, {});
+    std::vector<unsigned int> parent;
+    // The monodomain lives on Ω_s^LV only (reference paper eq. monodomain).
+    const TetMesh lv = submesh(solid, [](unsigned int m) { return m == tags::solid_lv; }, &parent);
+    if (lv.cells.empty())
+      throw InputError(file + ": no cell has the LV tag " + std::to_string(tags::solid_lv));
+    std::array<PointField, 3> frame;
+    const char *names[3] = {"f0", "s0", "n0"};
+    for (int k = 0; k < 3; ++k)
+    {
+      const PointField all = read_field(case_folder + "/solid_fields.h5", names[k], solid.points.size());
+      frame[k]             = {names[k], 3, std::vector<double>(3 * parent.size())};
+      for (std::size_t i = 0; i < parent.size(); ++i)
+        for (int d = 0; d < 3; ++d)
+          frame[k].values[3 * i + d] = all.values[3 * parent[i] + d];
+    }
+    model.create_from_mesh(lv, frame);
+  }
+
+  std::vector<Point<3>> EpSolver::case_stimulus_points(const std::string &scene_file) const
+  {
+    const std::string file = case_folder + "/stimulus_points.csv";
+    std::ifstream     in(file);
+    if (!in)
+      throw InputError(scene_file, "Electrophysiology/Stimulus points", "case",
+                       "the case folder has no " + file + " (build it with the case's preprocessing scene)");
+    std::vector<Point<3>> points;
+    std::string           line;
+    std::getline(in, line); // header
+    while (std::getline(in, line))
+      if (!line.empty())
+        points.push_back(parse_point(line, file, "stimulation point"));
+    if (points.empty())
+      throw InputError(file + ": no stimulation point");
+    return points;
+  }
 
   void EpSolver::run_single_cell(RunContext &context) const
   {
@@ -287,7 +344,7 @@ namespace heart::ep
           local[k] = -1;
         // A node lies within half a cell diagonal of any point of the slab.
         if (best.distance > std::sqrt(3.0) * mesh_size)
-          throw InputError("Electrophysiology/Probes: point " + probe_names[k] + " lies outside the slab");
+          throw InputError("Electrophysiology/Probes: point " + probe_names[k] + " lies outside the mesh");
       }
     return local;
   }
@@ -309,7 +366,10 @@ namespace heart::ep
     const double dt      = context.scene.time_step;
     const long   n_steps = context.scene.n_steps();
     Monodomain   model(context.comm, p, context.timers);
-    model.create_slab(lower, upper, mesh_size);
+    if (from_case)
+      load_case(model);
+    else
+      model.create_slab(lower, upper, mesh_size);
     model.setup(dt, substeps, stimulus);
     probe_nodes = locate_probes(model, context.comm);
     context.logger.info(std::to_string(model.n_cells()) + " tetrahedra, " + std::to_string(model.n_dofs()) +

@@ -1,5 +1,7 @@
 #include "monodomain.h"
 
+#include "dealii_mesh.h"
+
 #include "errors.h"
 
 #include <deal.II/base/quadrature_lib.h>
@@ -94,6 +96,49 @@ namespace heart::ep
       dealii::TriangulationDescription::Utilities::create_description_from_triangulation(serial, comm));
   }
 
+  void Monodomain::create_from_mesh(const TetMesh &case_mesh, const std::array<PointField, 3> &frame)
+  {
+    Timers::Scope scope(timers.section("mesh"));
+    mesh         = case_mesh;
+    vertex_frame = frame;
+    for (const PointField &f : frame)
+      if (f.values.size() != 3 * mesh.points.size())
+        throw InputError("Electrophysiology: fibre field '" + f.name + "' has " + std::to_string(f.values.size() / 3) +
+                         " vertices; the mesh has " + std::to_string(mesh.points.size()));
+    build_distributed(mesh, triangulation);
+  }
+
+  void Monodomain::fibre_frames(const dealii::Triangulation<3>::cell_iterator &cell,
+                                const dealii::Quadrature<3> &quadrature,
+                                std::vector<std::array<Tensor<1, 3>, 3>> &frames) const
+  {
+    frames.resize(quadrature.size());
+    if (mesh.cells.empty())
+    {
+      std::fill(frames.begin(), frames.end(), std::array<Tensor<1, 3>, 3>{{parameters.f0, parameters.s0, parameters.n0}});
+      return;
+    }
+    // Linear interpolation on the cell's vertices (barycentric coordinates of the reference
+    // tetrahedron), then Gram-Schmidt: the interpolant of unit vectors is not unit.
+    const auto &vertices = mesh.cells[cell->id().get_coarse_cell_id()];
+    for (unsigned int q = 0; q < quadrature.size(); ++q)
+    {
+      const Point<3> &x = quadrature.point(q);
+      const double    lambda[4] = {1 - x[0] - x[1] - x[2], x[0], x[1], x[2]};
+      Tensor<1, 3>    f, s;
+      for (unsigned int v = 0; v < 4; ++v)
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          f[d] += lambda[v] * vertex_frame[0].values[3 * vertices[v] + d];
+          s[d] += lambda[v] * vertex_frame[1].values[3 * vertices[v] + d];
+        }
+      f /= f.norm();
+      s -= (s * f) * f;
+      s /= s.norm();
+      frames[q] = {{f, s, dealii::cross_product_3d(f, s)}};
+    }
+  }
+
   unsigned int Monodomain::n_cells() const
   {
     return triangulation.n_global_active_cells();
@@ -178,21 +223,24 @@ namespace heart::ep
     // Geometric feedback: every term is integrated over the reference configuration, the
     // mass-type ones weighted by J = det F (uniform F for now; a displacement field will
     // provide F and J per quadrature point).
-    const Tensor<2, 3> D = reference_diffusion_tensor(parameters.sigma, parameters.F, parameters.f0,
-                                                      parameters.s0, parameters.n0);
-    const double       J = dealii::determinant(parameters.F);
+    const double J = dealii::determinant(parameters.F);
     if (!(J > 0))
       throw InputError("Electrophysiology/Deformation gradient: det F = " + std::to_string(J) +
                        " is not positive (an inverted configuration)");
+    std::vector<std::array<Tensor<1, 3>, 3>> frames;
     const double a = parameters.chi * parameters.Cm / step;
 
     for (const auto &cell : dof_handler.active_cell_iterators())
       if (cell->is_locally_owned())
         {
           values.reinit(cell);
+          fibre_frames(cell, quadrature, frames);
           cell_A = 0;
           cell_M = 0;
           for (unsigned int q = 0; q < quadrature.size(); ++q)
+            {
+            const auto  &[f0, s0, n0] = frames[q];
+            const Tensor<2, 3> D = reference_diffusion_tensor(parameters.sigma, parameters.F, f0, s0, n0);
             for (unsigned int i = 0; i < n; ++i)
               for (unsigned int j = 0; j < n; ++j)
                 {
@@ -201,6 +249,7 @@ namespace heart::ep
                   cell_A(i, j) += (parameters.lumped_mass ? 0.0 : a * m) +
                                   values.shape_grad(i, q) * (D * values.shape_grad(j, q)) * values.JxW(q);
                 }
+            }
           if (parameters.lumped_mass)
             for (unsigned int i = 0; i < n; ++i)
               for (unsigned int j = 0; j < n; ++j)

@@ -3,6 +3,7 @@
 #include "activation_map.h"
 #include "conductivity_tensor.h"
 #include "ionic_model.h"
+#include "tet_mesh.h"
 #include "timers.h"
 
 #include <deal.II/base/index_set.h>
@@ -76,6 +77,9 @@ namespace heart::ep
     /// A box [lower, upper] of tetrahedra with edge `dx` (each hexahedron split in five or
     /// six), partitioned by METIS.
     void create_slab(const Point<3> &lower, const Point<3> &upper, double dx);
+    /// A case-folder mesh (docs/geometry.md), partitioned by METIS, with the fibre frame given
+    /// per mesh vertex (f0, s0, n0) and interpolated to the quadrature points.
+    void create_from_mesh(const TetMesh &mesh, const std::array<PointField, 3> &frame);
     /// Degrees of freedom, matrices, preconditioner and ionic states for steps of `dt` [s],
     /// each made of `substeps` monodomain/ionic substeps (N_EP of the reference paper).
     void setup(double dt, unsigned int substeps, const Stimulus &stimulus);
@@ -114,6 +118,10 @@ namespace heart::ep
     void ghosted(const std::vector<double> &field, dealii::PETScWrappers::MPI::Vector &out,
                  bool for_output) const;
     void gather_potential();
+    /// The fibre frame at each quadrature point of a cell: the uniform one of the parameters,
+    /// or the P1 interpolant of the vertex frames, orthonormalised.
+    void fibre_frames(const dealii::Triangulation<3>::cell_iterator &cell, const dealii::Quadrature<3> &quadrature,
+                      std::vector<std::array<Tensor<1, 3>, 3>> &frames) const;
 
     MPI_Comm                                    comm;
     MonodomainParameters                        parameters;
@@ -135,6 +143,8 @@ namespace heart::ep
     std::vector<CellType>                       cell_types;
     std::vector<double>                         v_mV, I_ion, I_app_shape, I_stim;
     std::vector<Point<3>>                       points;
+    TetMesh                                     mesh;         ///< case geometry (empty: slab)
+    std::array<PointField, 3>                   vertex_frame; ///< f0, s0, n0 per mesh vertex
     Stimulus                                 stimulus;
     double                                      dt = 0; ///< substep
     unsigned int                                substeps = 1;

@@ -422,6 +422,14 @@ namespace heart::preprocessing
           summary.add("fluid_volume_" + std::to_string(m) + "_mL", 1e6 * volume);
       }
     }
+    if (!sf.stimulus_points.empty())
+    {
+      std::ofstream points(folder + "/stimulus_points.csv");
+      points.precision(9);
+      points << "x [m],y [m],z [m]\n";
+      for (const Point3 &p : sf.stimulus_points)
+        points << p[0] << "," << p[1] << "," << p[2] << "\n";
+    }
     manifest << "  \"stimulus_points\": [";
     for (std::size_t i = 0; i < sf.stimulus_points.size(); ++i)
       manifest << (i ? ", " : "") << json_point(sf.stimulus_points[i]);

@@ -3,6 +3,7 @@
 mpirun command, shows one progress line for the whole run, and reports the outputs or the
 first participant's error."""
 
+import hashlib
 import json
 import os
 import re
@@ -190,10 +191,40 @@ def postprocess(out, participants, env):
             subprocess.run([sys.executable, str(script), str(out)], env=env, check=True)
 
 
+def case_stamp(preprocessing_scene):
+    """What a case folder was built from: its scene and the preprocess program."""
+    digest = hashlib.sha256(Path(preprocessing_scene).read_bytes())
+    digest.update(executable("preprocess").read_bytes())
+    return digest.hexdigest()
+
+
+def ensure_case(scene_file):
+    """Builds the scene's case folder first if it is missing or out of date."""
+    values = read_scene(scene_file)
+    folder, builder = values.get("Case/Folder", ""), values.get("Case/Preprocessing scene", "")
+    if not builder:
+        return
+    if not Path(builder).is_file():
+        raise SceneError(f"{scene_file}: Case/Preprocessing scene = '{builder}': no such file")
+    writes = read_scene(builder).get("Geometry/Case folder", "cases/left_heart")
+    if Path(writes) != Path(folder):
+        raise SceneError(f"{scene_file}: Case/Folder = '{folder}', but {builder} writes "
+                         f"Geometry/Case folder = '{writes}'")
+    stamp = Path(folder) / ".built_from.sha256"
+    if (Path(folder) / "manifest.json").exists() and stamp.exists() \
+            and stamp.read_text().strip() == case_stamp(builder):
+        return
+    print(f"case folder {folder}/ is missing or out of date: building it with {builder}", flush=True)
+    if run(builder) != 0:
+        raise SceneError(f"{builder}: building the case folder {folder}/ failed")
+    stamp.write_text(case_stamp(builder) + "\n")
+
+
 def run(scene_file):
     scene_file = Path(scene_file)
     name, participants, out = scene_plan(scene_file)
     env = mpi_environment()
+    ensure_case(scene_file)
     check_scene(scene_file, participants, env)
     prepare_output(out, scene_file)
 
