@@ -39,13 +39,21 @@ namespace heart
   } // namespace
 
   FibreFrame bayer_frame(double d, const Point3 &grad_d, const Point3 &grad_ab, const FibreAngles &a,
-                         const Point3 &fallback)
+                         const Point3 &fallback_transmural, const Point3 &fallback_longitudinal)
   {
     // The wall normal first, then the longitudinal direction within the wall's tangent plane:
     // Bayer et al. orthogonalise the other way round, which tilts the fibres out of the wall
     // where ∇ab is not tangent to it (near the apex: helix angles off by up to 3° at h = 5 mm).
-    const Point3 e_t = normalised(dot(grad_d, grad_d) > 0 ? grad_d : fallback, "transmural");
-    const Point3 e_l = normalised(combine(1, grad_ab, -dot(grad_ab, e_t), e_t), "apicobasal");
+    const Point3 e_t = normalised(dot(grad_d, grad_d) > 0 ? grad_d : fallback_transmural, "transmural");
+    auto tangential = [&e_t](const Point3 &x) { return combine(1, x, -dot(x, e_t), e_t); };
+    Point3 l = tangential(grad_ab);
+    // Inside a Dirichlet set (the apex region) ∇ab vanishes: the long axis takes its place, and
+    // where even that is normal to the wall (the apex itself) any tangent direction will do.
+    if (!(dot(l, l) > 1e-12 * dot(grad_ab, grad_ab)) || dot(l, l) == 0)
+      l = tangential(fallback_longitudinal);
+    if (!(dot(l, l) > 1e-12))
+      l = tangential(std::abs(e_t[0]) < 0.9 ? Point3{1, 0, 0} : Point3{0, 1, 0});
+    const Point3 e_l = normalised(l, "apicobasal");
     const Point3 e_c = cross(e_l, e_t);
     const double t   = std::clamp(d, 0.0, 1.0);
     return rotate(e_c, e_l, e_t, degree * (a.helix_endo + (a.helix_epi - a.helix_endo) * t),

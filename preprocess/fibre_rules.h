@@ -20,10 +20,12 @@ namespace heart
   /// depth d and the gradients of d and of the apicobasal coordinate: e_T = ∇d/|∇d|, e_L = ∇ab
   /// made orthogonal to e_T (tangent to the wall), e_C = e_L x e_T (counter-clockwise seen from
   /// the base when e_L points to the base). The fibre is rotated from e_C towards e_L by the helix
-  /// angle α(d), the sheet is e_T rotated about f by the sheet angle β(d). Where ∇d vanishes (a
-  /// vertex whose cells all lie on one Dirichlet surface), `fallback_transmural` is used instead.
+  /// angle α(d), the sheet is e_T rotated about f by the sheet angle β(d). Where a gradient
+  /// vanishes (a vertex whose cells all lie in one Dirichlet set) the fallback direction (the
+  /// outward radial direction, the chamber's long axis) is used instead.
   FibreFrame bayer_frame(double depth, const Point3 &grad_depth, const Point3 &grad_apicobasal,
-                         const FibreAngles &angles, const Point3 &fallback_transmural);
+                         const FibreAngles &angles, const Point3 &fallback_transmural,
+                         const Point3 &fallback_longitudinal);
 
   /// Land et al. 2015 (Proc R Soc A 471:20150641), problem 3: on the truncated ellipsoid with
   /// endocardium (r_s, r_l) and epicardium (r_s + w_s, r_l + w_l), the point's transmural

@@ -161,7 +161,7 @@ namespace heart
     {
       const unsigned int v = lv_wall.parent[i];
       set_frame(out.fields, v, bayer_frame(depth[i], grad_depth[i], grad_ab[i], s.lv_angles,
-                                           radial(solid.points[v], out.apex, out.base_centre)));
+                                           radial(solid.points[v], out.apex, out.base_centre), axis));
       ab_field.values[v]    = axial[i];
       depth_field.values[v] = depth[i];
     }
@@ -216,7 +216,9 @@ namespace heart
         const unsigned int v = la_wall.parent[i];
         if (!lv.count(v))
           set_frame(out.fields, v, bayer_frame(la_depth[i], g_depth[i], g_ell[i], {0, 0, 0, 0},
-                                               radial(solid.points[v], la_centre, la_ring_centre)));
+                                               radial(solid.points[v], la_ring_centre, la_centre),
+                                               {la_centre[0] - la_ring_centre[0], la_centre[1] - la_ring_centre[1],
+                                                la_centre[2] - la_ring_centre[2]}));
         la_coordinate[v] = ell[i];
       }
       out.log.push_back("LA: 2 Laplace problems");

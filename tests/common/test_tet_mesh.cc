@@ -4,11 +4,15 @@
 #include "errors.h"
 #include "tet_mesh.h"
 
+#include <gmsh.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 
 using namespace heart;
 
@@ -184,4 +188,93 @@ TEST(ChamberVolume, ClosedCubeAndCubeWithOpenLid)
   for (Point3 &p : stretched)
     p[2] *= 2;
   EXPECT_NEAR(enclosed_volume(stretched, oriented_faces(m, 20)), 2, 1e-14);
+}
+
+namespace
+{
+  std::string base64(const std::vector<unsigned char> &bytes)
+  {
+    static const char *alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string        out;
+    for (std::size_t i = 0; i < bytes.size(); i += 3)
+    {
+      const std::size_t  left = bytes.size() - i;
+      const unsigned int n    = (bytes[i] << 16) | ((left > 1 ? bytes[i + 1] : 0) << 8) | (left > 2 ? bytes[i + 2] : 0);
+      out += alphabet[(n >> 18) & 63];
+      out += alphabet[(n >> 12) & 63];
+      out += left > 1 ? alphabet[(n >> 6) & 63] : '=';
+      out += left > 2 ? alphabet[n & 63] : '=';
+    }
+    return out;
+  }
+
+  /// One inline-binary DataArray as VTK writes it: a UInt32 byte count, then the raw values.
+  template <typename T>
+  std::string binary_array(const std::string &attributes, const std::vector<T> &values)
+  {
+    std::vector<unsigned char> bytes(4 + values.size() * sizeof(T));
+    const std::uint32_t        size = values.size() * sizeof(T);
+    std::memcpy(bytes.data(), &size, 4);
+    std::memcpy(bytes.data() + 4, values.data(), size);
+    return "<DataArray " + attributes + " format=\"binary\">" + base64(bytes) + "</DataArray>\n";
+  }
+} // namespace
+
+TEST(TetMesh, ReadsBinaryVtuWithTrianglesAsFaces)
+{
+  const TetMesh cube_mesh = cube();
+  std::vector<float> points;
+  for (const Point3 &p : cube_mesh.points)
+    points.insert(points.end(), p.begin(), p.end());
+  std::vector<std::int64_t> connectivity, offsets;
+  std::vector<std::uint8_t> types;
+  std::vector<std::int32_t> tags;
+  for (std::size_t c = 0; c < cube_mesh.cells.size(); ++c)
+  {
+    connectivity.insert(connectivity.end(), cube_mesh.cells[c].begin(), cube_mesh.cells[c].end());
+    offsets.push_back(connectivity.size()), types.push_back(10), tags.push_back(3);
+  }
+  connectivity.insert(connectivity.end(), cube_mesh.faces[0].begin(), cube_mesh.faces[0].end());
+  offsets.push_back(connectivity.size()), types.push_back(5), tags.push_back(9);
+  const std::string file = temporary("heart_binary.vtu");
+  std::ofstream(file) << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" "
+                         "byte_order=\"LittleEndian\" header_type=\"UInt32\">\n<UnstructuredGrid>\n<Piece NumberOfPoints=\"8\" "
+                         "NumberOfCells=\"7\">\n<Points>\n"
+                      << binary_array("type=\"Float32\" Name=\"Points\" NumberOfComponents=\"3\"", points)
+                      << "</Points>\n<Cells>\n" << binary_array("type=\"Int64\" Name=\"connectivity\"", connectivity)
+                      << binary_array("type=\"Int64\" Name=\"offsets\"", offsets)
+                      << binary_array("type=\"UInt8\" Name=\"types\"", types)
+                      << "</Cells>\n<CellData>\n" << binary_array("type=\"Int32\" Name=\"gmsh:physical\"", tags)
+                      << "</CellData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+  const TetMesh m = read_mesh(file, {{3, 1}, {9, 20}}, "gmsh:physical");
+  ASSERT_EQ(m.cells.size(), 6u);
+  ASSERT_EQ(m.faces.size(), 1u);
+  EXPECT_EQ(m.materials[0], 1u);
+  EXPECT_EQ(m.face_ids[0], 20u);
+  EXPECT_EQ(m.points[7][2], 1.0f);
+  EXPECT_NO_THROW(validate(m, file, {{1}, {20}, 0.1}));
+  EXPECT_THROW(read_mesh(file, {}, "material"), InputError) << "a missing tag array is named";
+  std::remove(file.c_str());
+}
+
+TEST(TetMesh, ReadsAGmshFourFileWithPhysicalGroups)
+{
+  // A file as a user's gmsh session writes it: MSH 4.1, a volume group 7 and a surface group 8.
+  const std::string file = temporary("heart_user.msh");
+  gmsh::initialize();
+  gmsh::option::setNumber("General.Terminal", 0);
+  gmsh::model::add("user");
+  gmsh::model::occ::addBox(0, 0, 0, 1, 1, 1);
+  gmsh::model::occ::synchronize();
+  gmsh::model::addPhysicalGroup(3, {1}, 7);
+  gmsh::model::addPhysicalGroup(2, {1}, 8);
+  gmsh::option::setNumber("Mesh.MeshSizeMax", 0.4);
+  gmsh::model::mesh::generate(3);
+  gmsh::option::setNumber("Mesh.MshFileVersion", 4.1);
+  gmsh::write(file);
+  gmsh::finalize();
+  const TetMesh m = read_mesh(file, parse_tag_map("7:1, 8:20", "Tag map"));
+  EXPECT_NO_THROW(validate(m, file, {{1}, {20}, 0.05}));
+  EXPECT_NEAR(statistics(m).volume, 1, 1e-12);
+  std::remove(file.c_str());
 }

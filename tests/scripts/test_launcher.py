@@ -15,6 +15,49 @@ from support import (CIRCULATION, LAUNCHER, SOURCE, TemporaryFolder, circulation
 PYTHON = "/usr/bin/python3"
 
 
+class CaseFolder(unittest.TestCase):
+    """A scene that needs geometry builds its case folder first, and only when it is missing
+    or its preprocessing scene changed."""
+
+    def test_case_is_built_once_and_rebuilt_when_its_scene_changes(self):
+        with TemporaryFolder() as tmp:
+            case = tmp / "case"
+            builder = scene(tmp, "subsection Scene\n  set Name = build_case\n  set Participants = preprocess:1\nend\n"
+                                 f"subsection Geometry\n  set Case = land ellipsoid\n  set Case folder = {case}\n"
+                                 "  set Mesh size = 0.002\nend\n", "builder.prm")
+            ep = scene(tmp, "subsection Scene\n  set Name = ep_case\n  set Participants = ep:1\nend\n"
+                            f"subsection Case\n  set Folder = {case}\n  set Preprocessing scene = {builder}\nend\n"
+                            "subsection Time\n  set Time step = 1e-4\n  set End time = 2e-3\nend\n"
+                            "subsection Electrophysiology\n  set Mesh = case\n  set Mesh size = 0.002\n"
+                            "  set Stimulus shape = gaussian\n  set Stimulus points = 0.0085,0,0\n"
+                            "  set Probes = 0.0085,0,0\n  set Probe names = wall\nend\n", "ep.prm")
+            first = run([PYTHON, LAUNCHER, "run", ep], tmp)
+            self.assertEqual(first.returncode, 0, first.stdout + first.stderr)
+            self.assertIn("building it with", first.stdout)
+            for name in ("manifest.json", "solid.msh", "solid.vtu", "solid_fields.h5", ".built_from.sha256"):
+                self.assertTrue((case / name).is_file(), name)
+            summary = json.loads((tmp / "ep_case" / "summary.json").read_text())
+            self.assertGreater(summary["nodes"], 100)
+            second = run([PYTHON, LAUNCHER, "run", ep], tmp)
+            self.assertEqual(second.returncode, 0, second.stdout + second.stderr)
+            self.assertNotIn("building it with", second.stdout)
+            builder.write_text(builder.read_text() + "# changed\n")
+            third = run([PYTHON, LAUNCHER, "run", ep], tmp)
+            self.assertEqual(third.returncode, 0, third.stdout + third.stderr)
+            self.assertIn("building it with", third.stdout)
+
+    def test_case_folder_must_be_the_one_the_builder_writes(self):
+        with TemporaryFolder() as tmp:
+            builder = scene(tmp, "subsection Scene\n  set Participants = preprocess:1\nend\n"
+                                 f"subsection Geometry\n  set Case folder = {tmp / 'a'}\nend\n", "builder.prm")
+            ep = scene(tmp, "subsection Scene\n  set Name = ep_case\n  set Participants = ep:1\nend\n"
+                            f"subsection Case\n  set Folder = {tmp / 'b'}\n  set Preprocessing scene = {builder}\nend\n",
+                       "ep.prm")
+            r = run([PYTHON, LAUNCHER, "run", ep], tmp)
+            self.assertEqual(r.returncode, 2)
+            self.assertIn("Case/Folder", r.stderr)
+
+
 class CirculationScene(unittest.TestCase):
     def test_regazzoni2022_scene(self):
         with TemporaryFolder() as tmp:
