@@ -5,6 +5,7 @@
 #include "fibre_rules.h"
 #include "geometries.h"
 #include "mesh_tags.h"
+#include "signed_distance.h"
 #include "solid_fields.h"
 #include "tet_mesh.h"
 #include "valve_surfaces.h"
@@ -106,6 +107,34 @@ TEST_F(LeftHeart, ChamberVolumesArePlausibleAndConsistent)
     if (n == 1)
       closed.faces.push_back(f), closed.face_ids.push_back(1);
   EXPECT_NEAR(enclosed_volume(closed.points, oriented_faces(closed, 1)), lv, 1e-12 * lv);
+}
+
+TEST_F(LeftHeart, ControlVolumesAndValvesLieInsideTheBlood)
+{
+  // Distance to the whole blood boundary (Σ, the vessel sections), oriented out of the fluid:
+  // negative inside the blood.
+  TriangleSurface boundary{fluid->points, {}};
+  for (unsigned int id : {tags::sigma, tags::fluid_pv, tags::fluid_ao})
+    for (const auto &t : oriented_faces(*fluid, id))
+      boundary.triangles.push_back(t);
+  const SignedDistance phi(boundary);
+  ASSERT_EQ(geometry->control_volumes.size(), 3u);
+  for (const ControlVolume &cv : geometry->control_volumes)
+    EXPECT_LT(phi(cv.centre), -cv.radius) << cv.name << " sphere must lie inside the blood";
+  // The valve rims lie on the analytic orifice circle, which the faceted wall cuts by at most
+  // the sagitta of its longest edge, h_max² / (8 R).
+  const double h_max = statistics(*fluid).h_max;
+  for (const ValvePlacement &v : geometry->valves)
+  {
+    const ValveSurface s = make_valve(v, 0.8, 1e-3);
+    double             worst = -1;
+    for (const auto *configuration : {&s.reference, &s.other})
+      for (const Point3 &x : *configuration)
+        worst = std::max(worst, phi(x));
+    EXPECT_LT(worst, h_max * h_max / (8 * v.radius)) << v.name << " valve reaches outside the blood";
+    std::printf("%s: largest distance outside the faceted wall %.3f mm (bound %.3f mm)\n", v.name.c_str(),
+                1e3 * worst, 1e3 * h_max * h_max / (8 * v.radius));
+  }
 }
 
 TEST_F(LeftHeart, FibresOrthonormalBufferBoundedAndSmooth)
