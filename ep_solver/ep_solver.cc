@@ -13,12 +13,15 @@
 #include "summary.h"
 
 #include <deal.II/base/data_out_base.h>
+#include <deal.II/base/function_parser.h>
+#include <deal.II/lac/vector.h>
 #include <deal.II/base/utilities.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <regex>
 #include <sstream>
 
 namespace heart::ep
@@ -94,6 +97,14 @@ namespace heart::ep
                         "Points [m] separated by ';', each at a mesh node: activation times "
                         "and potential traces. Default: Niederer's P1, P8, P9.");
       prm.declare_entry("Probe names", "P1, P8, P9", Anything());
+      prm.declare_entry("Mechano-electric feedback", "true", Bool(),
+                        "false: J = 1 and F = I whatever the deformation, to measure the feedback's effect.");
+      prm.declare_entry("Displacement", "none", Selection("none|function"),
+                        "Geometric feedback from a displacement field on the case mesh (Mesh = case): "
+                        "none, or the Displacement function of x, y, z [m] and t [s], read at the "
+                        "start of every step as d^n (every step only if it depends on t).");
+      prm.declare_entry("Displacement function", "0; 0; 0", Anything(),
+                        "Components d_x; d_y; d_z [m] (deal.II function parser syntax).");
       prm.declare_entry("Deformation gradient", "1,0,0, 0,1,0, 0,0,1", Anything(),
                         "A prescribed uniform deformation F (row by row) for the geometric "
                         "mechano-electric feedback; the identity switches it off.");
@@ -176,6 +187,29 @@ namespace heart::ep
       if (!(dealii::determinant(p.F) > 0))
         throw InputError(f, "Electrophysiology/Deformation gradient", prm.get("Deformation gradient"),
                          "det F must be positive");
+      if (!prm.get_bool("Mechano-electric feedback"))
+        p.F = dealii::unit_symmetric_tensor<3>();
+      displacement_expression.clear();
+      if (prm.get("Displacement") == "function" && prm.get_bool("Mechano-electric feedback"))
+      {
+        if (!from_case)
+          throw InputError(f, "Electrophysiology/Displacement", "function", "needs Mesh = case");
+        displacement_expression = prm.get("Displacement function");
+        const auto parts = dealii::Utilities::split_string_list(displacement_expression, ';');
+        if (parts.size() != 3)
+          throw InputError(f, "Electrophysiology/Displacement function", displacement_expression,
+                           "needs three expressions separated by ';'");
+        try
+        {
+          dealii::FunctionParser<3> probe(3);
+          probe.initialize("x,y,z,t", displacement_expression, {}, true);
+        }
+        catch (const std::exception &)
+        {
+          throw InputError(f, "Electrophysiology/Displacement function", displacement_expression,
+                           "not three valid expressions of x, y, z and t");
+        }
+      }
       field_output       = prm.get_bool("Field output");
       single_cell        = prm.get("Mode") == "single cell";
       prm.enter_subsection("Single cell");
@@ -232,6 +266,9 @@ namespace heart::ep
     std::vector<std::string> probe_names;
     std::vector<long>     probe_nodes;
     bool                  single_cell = false, field_output = true, from_case = false;
+    std::string           displacement_expression; ///< empty: no displacement field
+    /// d^n at the case mesh vertices from the Displacement function, if it is due at time t.
+    void update_displacement(Monodomain &model, dealii::FunctionParser<3> &d, double t, bool first) const;
     std::string           case_folder;
     unsigned int          substeps    = 1;
     PacingProtocol        protocol;
@@ -276,6 +313,24 @@ namespace heart::ep
     if (points.empty())
       throw InputError(file + ": no stimulation point");
     return points;
+  }
+
+  void EpSolver::update_displacement(Monodomain &model, dealii::FunctionParser<3> &d, double t, bool first) const
+  {
+    static const std::regex uses_time(R"((^|[^A-Za-z_])t([^A-Za-z_0-9]|$))");
+    if (!first && !std::regex_search(displacement_expression, uses_time))
+      return;
+    d.set_time(t);
+    const auto         &vertices = model.mesh_vertices();
+    std::vector<double> values(3 * vertices.size());
+    dealii::Vector<double> at(3);
+    for (std::size_t v = 0; v < vertices.size(); ++v)
+    {
+      d.vector_value(Point<3>(vertices[v][0], vertices[v][1], vertices[v][2]), at);
+      for (unsigned int k = 0; k < 3; ++k)
+        values[3 * v + k] = at[k];
+    }
+    model.set_displacement(values);
   }
 
   void EpSolver::run_single_cell(RunContext &context) const
@@ -371,6 +426,12 @@ namespace heart::ep
     else
       model.create_slab(lower, upper, mesh_size);
     model.setup(dt, substeps, stimulus);
+    dealii::FunctionParser<3> displacement(3);
+    if (!displacement_expression.empty())
+    {
+      displacement.initialize("x,y,z,t", displacement_expression, {}, true);
+      update_displacement(model, displacement, 0.0, true);
+    }
     probe_nodes = locate_probes(model, context.comm);
     context.logger.info(std::to_string(model.n_cells()) + " tetrahedra, " + std::to_string(model.n_dofs()) +
                         " P" + std::to_string(p.degree) + " nodes, " + std::to_string(model.n_stimulated()) +
@@ -410,6 +471,8 @@ namespace heart::ep
     for (long step = 1; step <= n_steps; ++step)
       {
         coupling::set_current_step(step);
+        if (!displacement_expression.empty() && step > 1)
+          update_displacement(model, displacement, (step - 1) * dt, false);
         // N_EP substeps; the maps see every substep.
         const double h = model.substep_length();
         for (unsigned int k = 0; k < model.n_substeps(); ++k)

@@ -139,6 +139,54 @@ namespace heart::ep
     }
   }
 
+  void Monodomain::rebuild_operators()
+  {
+    Timers::Scope scope(timers.section("assembly and AMG set-up"));
+    system_matrix = 0;
+    mass_matrix   = 0;
+    lumped_mass   = 0;
+    stimulus_load = 0;
+    assemble(dt);
+    // A new matrix needs a new hierarchy: the deformation changes D and J cell by cell.
+    dealii::PETScWrappers::PreconditionBoomerAMG::AdditionalData amg_data;
+    amg_data.symmetric_operator = true;
+    amg.initialize(system_matrix, amg_data);
+  }
+
+  void Monodomain::set_displacement(const std::vector<double> &d)
+  {
+    if (mesh.cells.empty())
+      throw InputError("Electrophysiology: a displacement field needs a case mesh (Mesh = case)");
+    if (d.size() != 3 * mesh.points.size())
+      throw RunError("Monodomain::set_displacement: " + std::to_string(d.size() / 3) + " vertex values for " +
+                     std::to_string(mesh.points.size()) + " vertices");
+    cell_F.assign(triangulation.n_active_cells(), dealii::unit_symmetric_tensor<3>());
+    for (const auto &cell : triangulation.active_cell_iterators())
+    {
+      if (!cell->is_locally_owned())
+        continue;
+      // F = I + ∇d of the linear interpolant: with E = [x1-x0, x2-x0, x3-x0] and
+      // D = [d1-d0, d2-d0, d3-d0] (columns), ∇d = D E^-1.
+      const auto  &v = mesh.cells[cell->id().get_coarse_cell_id()];
+      Tensor<2, 3> E, D;
+      for (unsigned int k = 0; k < 3; ++k)
+        for (unsigned int i = 0; i < 3; ++i)
+        {
+          E[i][k] = mesh.points[v[k + 1]][i] - mesh.points[v[0]][i];
+          D[i][k] = d[3 * v[k + 1] + i] - d[3 * v[0] + i];
+        }
+      const Tensor<2, 3> F = dealii::unit_symmetric_tensor<3>() + D * dealii::invert(E);
+      if (!(dealii::determinant(F) > 0))
+      {
+        const Point<3> c = cell->center();
+        throw RunError("the displacement inverts the cell at (" + std::to_string(c[0]) + ", " + std::to_string(c[1]) +
+                       ", " + std::to_string(c[2]) + ") m: det F = " + std::to_string(dealii::determinant(F)));
+      }
+      cell_F[cell->active_cell_index()] = F;
+    }
+    rebuild_operators();
+  }
+
   unsigned int Monodomain::n_cells() const
   {
     return triangulation.n_global_active_cells();
@@ -165,13 +213,9 @@ namespace heart::ep
     work.reinit(owned, comm);
     lumped_mass.reinit(owned, comm);
     stimulus_load.reinit(owned, comm);
-    assemble(dt);
+    rebuild_operators();
     if (stimulus_load.l1_norm() == 0)
       throw InputError("Electrophysiology/Stimulus: the stimulus reaches no point of the mesh");
-
-    dealii::PETScWrappers::PreconditionBoomerAMG::AdditionalData amg_data;
-    amg_data.symmetric_operator = true;
-    amg.initialize(system_matrix, amg_data);
 
     // Nodes: the owned degrees of freedom, in the order of the local PETSc range.
     std::map<dealii::types::global_dof_index, Point<3>> support;
@@ -221,11 +265,10 @@ namespace heart::ep
     dealii::FullMatrix<double>     cell_A(n, n), cell_M(n, n);
     std::vector<dealii::types::global_dof_index> indices(n);
     // Geometric feedback: every term is integrated over the reference configuration, the
-    // mass-type ones weighted by J = det F (uniform F for now; a displacement field will
-    // provide F and J per quadrature point).
-    const double J = dealii::determinant(parameters.F);
-    if (!(J > 0))
-      throw InputError("Electrophysiology/Deformation gradient: det F = " + std::to_string(J) +
+    // mass-type ones weighted by J = det F; F is uniform (a prescribed deformation) or per cell
+    // (from a displacement field).
+    if (!(dealii::determinant(parameters.F) > 0))
+      throw InputError("Electrophysiology/Deformation gradient: det F = " + std::to_string(dealii::determinant(parameters.F)) +
                        " is not positive (an inverted configuration)");
     std::vector<std::array<Tensor<1, 3>, 3>> frames;
     const double a = parameters.chi * parameters.Cm / step;
@@ -235,12 +278,14 @@ namespace heart::ep
         {
           values.reinit(cell);
           fibre_frames(cell, quadrature, frames);
+          const Tensor<2, 3> &F = cell_F.empty() ? parameters.F : cell_F[cell->active_cell_index()];
+          const double        J = dealii::determinant(F);
           cell_A = 0;
           cell_M = 0;
           for (unsigned int q = 0; q < quadrature.size(); ++q)
             {
             const auto  &[f0, s0, n0] = frames[q];
-            const Tensor<2, 3> D = reference_diffusion_tensor(parameters.sigma, parameters.F, f0, s0, n0);
+            const Tensor<2, 3> D = reference_diffusion_tensor(parameters.sigma, F, f0, s0, n0);
             for (unsigned int i = 0; i < n; ++i)
               for (unsigned int j = 0; j < n; ++j)
                 {

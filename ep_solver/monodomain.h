@@ -84,6 +84,13 @@ namespace heart::ep
     /// each made of `substeps` monodomain/ionic substeps (N_EP of the reference paper).
     void setup(double dt, unsigned int substeps, const Stimulus &stimulus);
 
+    /// Geometric feedback from a displacement field d (3 values per mesh vertex, P1, of a case
+    /// mesh): F = I + ∇d and J = det F per cell replace the uniform F; the matrices, the
+    /// stimulus load and the preconditioner are rebuilt. An inverted cell (J <= 0) is an error
+    /// naming its position.
+    void set_displacement(const std::vector<double> &displacement);
+    /// The mesh vertices (case meshes), where a displacement field is given.
+    const std::vector<Point3> &mesh_vertices() const { return mesh.points; }
     /// One substep (dt / N_EP) from t: the ionic model at v^n, then the linear solve.
     void substep(double t);
     unsigned int n_substeps() const { return substeps; }
@@ -113,6 +120,8 @@ namespace heart::ep
 
   private:
     void assemble(double dt);
+    /// Matrices, stimulus load and AMG from the current deformation.
+    void rebuild_operators();
     /// The field as a deal.II vector with ghost entries (for cell-wise evaluation); with
     /// `for_output`, values not yet reached (infinite) become -1 for ParaView.
     void ghosted(const std::vector<double> &field, dealii::PETScWrappers::MPI::Vector &out,
@@ -145,6 +154,7 @@ namespace heart::ep
     std::vector<Point<3>>                       points;
     TetMesh                                     mesh;         ///< case geometry (empty: slab)
     std::array<PointField, 3>                   vertex_frame; ///< f0, s0, n0 per mesh vertex
+    std::vector<Tensor<2, 3>>                   cell_F;       ///< per active cell; empty: uniform F
     Stimulus                                 stimulus;
     double                                      dt = 0; ///< substep
     unsigned int                                substeps = 1;

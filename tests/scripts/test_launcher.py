@@ -46,6 +46,42 @@ class CaseFolder(unittest.TestCase):
             self.assertEqual(third.returncode, 0, third.stdout + third.stderr)
             self.assertIn("building it with", third.stdout)
 
+    def test_displacement_field_feedback_equals_the_uniform_deformation(self):
+        """d = (F - I) x, sent as a displacement field, gives the same activation as the
+        prescribed uniform F; switching the feedback off gives the undeformed one."""
+        with TemporaryFolder() as tmp:
+            case = tmp / "case"
+            builder = scene(tmp, "subsection Scene\n  set Name = build_case\n  set Participants = preprocess:1\nend\n"
+                                 f"subsection Geometry\n  set Case = land ellipsoid\n  set Case folder = {case}\n"
+                                 "  set Mesh size = 0.001\nend\n", "builder.prm")
+
+            def activation(name, extra):
+                ep = scene(tmp, f"subsection Scene\n  set Name = {name}\n  set Participants = ep:2\nend\n"
+                                f"subsection Case\n  set Folder = {case}\n  set Preprocessing scene = {builder}\nend\n"
+                                "subsection Time\n  set Time step = 1e-4\n  set End time = 0.045\nend\n"
+                                "subsection Electrophysiology\n  set Mesh = case\n  set Mesh size = 0.001\n"
+                                "  set Field output = false\n  set Stimulus shape = gaussian\n"
+                                "  set Stimulus points = 0.0085,0,0\n  set Stimulus radius = 2e-3\n  set Stimulus amplitude = 2e5\n"
+                                "  set Probes = 0.006,0.006,0; 0,0.0085,0\n  set Probe names = diagonal, side\n"
+                                f"{extra}end\n", f"{name}.prm")
+                r = run([PYTHON, LAUNCHER, "run", ep], tmp)
+                self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+                summary = json.loads((tmp / name / "summary.json").read_text())
+                return [summary[f"activation_time_{p}_ms"] for p in ("diagonal", "side")]
+
+            stretch = "1.1,0,0, 0,1,0, 0,0,0.9"
+            uniform = activation("uniform", f"  set Deformation gradient = {stretch}\n")
+            field = activation("field", "  set Displacement = function\n"
+                                        "  set Displacement function = 0.1*x; 0; -0.1*z\n")
+            off = activation("off", f"  set Deformation gradient = {stretch}\n"
+                                    "  set Mechano-electric feedback = false\n")
+            plain = activation("plain", "")
+            self.assertNotIn(None, plain + uniform, "both probes activate")
+            for a, b in zip(uniform, field):
+                self.assertAlmostEqual(a, b, places=6)
+            self.assertEqual(off, plain)
+            self.assertGreater(abs(uniform[0] - plain[0]), 0.1, "the stretch changes the activation")
+
     def test_case_folder_must_be_the_one_the_builder_writes(self):
         with TemporaryFolder() as tmp:
             builder = scene(tmp, "subsection Scene\n  set Participants = preprocess:1\nend\n"
