@@ -254,6 +254,9 @@ namespace heart::ep
     std::vector<double> probe_values(const std::vector<double> &field, MPI_Comm comm) const;
     void                write_summary(const RunContext &context, const Monodomain &model,
                                       const ActivationMap &map, long steps) const;
+    /// Node positions with activation and repolarisation times, one CSV per rank.
+    void                write_map_table(const RunContext &context, const Monodomain &model,
+                                        const ActivationMap &map) const;
     /// The LV of the case folder's solid mesh with its fibre frame.
     void                load_case(Monodomain &model) const;
     std::vector<Point<3>> case_stimulus_points(const std::string &scene_file) const;
@@ -503,8 +506,27 @@ namespace heart::ep
                  {"repolarisation_time_s", &map.repolarisation_times()},
                  {"APD_s", &apd},
                  {"V_end_mV", &model.potential()}});
+    write_map_table(context, model, map);
     write_summary(context, model, map, n_steps);
     progress->finish("done");
+  }
+
+  void EpSolver::write_map_table(const RunContext &context, const Monodomain &model, const ActivationMap &map) const
+  {
+    // One file per rank with its own nodes (no gathering), for plots.py and spreadsheets.
+    const std::string dir = context.output_dir + "/maps";
+    if (context.logger.is_root())
+      std::filesystem::create_directories(dir);
+    MPI_Barrier(context.comm);
+    std::ofstream out(dir + "/maps." + std::to_string(dealii::Utilities::MPI::this_mpi_process(context.comm)) + ".csv");
+    out << "x [m],y [m],z [m],activation [ms],repolarisation [ms]\n";
+    out.precision(7);
+    for (std::size_t i = 0; i < model.nodes().size(); ++i)
+    {
+      const Point<3> &x = model.nodes()[i];
+      out << x[0] << "," << x[1] << "," << x[2] << "," << 1e3 * map.activation_times()[i] << ","
+          << 1e3 * map.repolarisation_times()[i] << "\n";
+    }
   }
 
   void EpSolver::write_summary(const RunContext &context, const Monodomain &model,
@@ -520,6 +542,24 @@ namespace heart::ep
         ++local_silent;
     MPI_Allreduce(&local_latest, &latest, 1, MPI_DOUBLE, MPI_MAX, context.comm);
     MPI_Allreduce(&local_silent, &silent, 1, MPI_LONG, MPI_SUM, context.comm);
+    // Repolarisation over the nodes that activated: the latest time, and APD min / mean / max.
+    double local_apd[3] = {std::numeric_limits<double>::max(), 0, 0}, apd_min = 0, apd_sum = 0, apd_max = 0,
+           local_repolarised = 0, repolarised = 0, local_last = 0, last_repolarisation = 0;
+    for (std::size_t i = 0; i < map.activation_times().size(); ++i)
+      if (std::isfinite(map.repolarisation_times()[i]))
+      {
+        const double apd = map.repolarisation_times()[i] - map.activation_times()[i];
+        local_apd[0]     = std::min(local_apd[0], apd);
+        local_apd[1] += apd;
+        local_apd[2]     = std::max(local_apd[2], apd);
+        local_last       = std::max(local_last, map.repolarisation_times()[i]);
+        ++local_repolarised;
+      }
+    MPI_Allreduce(&local_apd[0], &apd_min, 1, MPI_DOUBLE, MPI_MIN, context.comm);
+    MPI_Allreduce(&local_apd[1], &apd_sum, 1, MPI_DOUBLE, MPI_SUM, context.comm);
+    MPI_Allreduce(&local_apd[2], &apd_max, 1, MPI_DOUBLE, MPI_MAX, context.comm);
+    MPI_Allreduce(&local_repolarised, &repolarised, 1, MPI_DOUBLE, MPI_SUM, context.comm);
+    MPI_Allreduce(&local_last, &last_repolarisation, 1, MPI_DOUBLE, MPI_MAX, context.comm);
     const Timers::Section &ionic = context.timers.section("ionic model");
     const Timers::Section &solve = context.timers.section("linear solve (CG + AMG)");
     const int              ranks = dealii::Utilities::MPI::n_mpi_processes(context.comm);
@@ -536,6 +576,11 @@ namespace heart::ep
       s.add("activation_time_" + probe_names[k] + "_ms", std::isfinite(at[k]) ? at[k] * 1e3 : NAN);
     s.add("total_activation_time_ms", latest * 1e3);
     s.add("nodes_never_activated", double(silent));
+    s.add("nodes_repolarised", repolarised);
+    s.add("total_repolarisation_time_ms", repolarised > 0 ? last_repolarisation * 1e3 : NAN);
+    s.add("APD_min_ms", repolarised > 0 ? apd_min * 1e3 : NAN);
+    s.add("APD_mean_ms", repolarised > 0 ? apd_sum / repolarised * 1e3 : NAN);
+    s.add("APD_max_ms", repolarised > 0 ? apd_max * 1e3 : NAN);
     s.add("element_degree", double(p.degree));
     s.add("mesh_size_mm", mesh_size * 1e3);
     s.add("time_step_ms", context.scene.time_step * 1e3);
