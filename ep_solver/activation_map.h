@@ -6,14 +6,17 @@
 
 namespace heart::ep
 {
-  /// Activation and repolarisation times of every node: the first upward (activation) and the
-  /// following downward (repolarisation) crossing of a threshold, each interpolated linearly
-  /// in time between the two steps that bracket it. Not yet crossed: +infinity.
+  /// Activation and repolarisation times of every node: the first upward crossing of the
+  /// activation threshold, and after it the first downward crossing of the (lower)
+  /// repolarisation threshold, each interpolated linearly in time between the two steps that
+  /// bracket it. Not yet crossed: +infinity. A repolarisation threshold near the 90 % level
+  /// keeps the epicardial notch, which can dip below the activation threshold, from counting.
   class ActivationMap
   {
   public:
-    ActivationMap(std::size_t n_nodes, double threshold)
-      : threshold(threshold)
+    ActivationMap(std::size_t n_nodes, double activation_threshold, double repolarisation_threshold)
+      : up_threshold(activation_threshold)
+      , down_threshold(repolarisation_threshold)
       , activation(n_nodes, std::numeric_limits<double>::infinity())
       , repolarisation(n_nodes, std::numeric_limits<double>::infinity())
     {}
@@ -21,18 +24,16 @@ namespace heart::ep
     /// The potential went from `before` at t to `after` at t + dt.
     void update(double t, double dt, const double *before, const double *after)
     {
+      constexpr double never = std::numeric_limits<double>::infinity();
       for (std::size_t i = 0; i < activation.size(); ++i)
         {
-          const bool up   = before[i] < threshold && after[i] >= threshold;
-          const bool down = before[i] >= threshold && after[i] < threshold;
-          if (!(up || down))
-            continue;
-          const double crossing = t + dt * (threshold - before[i]) / (after[i] - before[i]);
-          if (up && activation[i] == std::numeric_limits<double>::infinity())
-            activation[i] = crossing;
-          else if (down && activation[i] < crossing &&
-                   repolarisation[i] == std::numeric_limits<double>::infinity())
-            repolarisation[i] = crossing;
+          if (activation[i] == never)
+            {
+              if (before[i] < up_threshold && after[i] >= up_threshold)
+                activation[i] = t + dt * (up_threshold - before[i]) / (after[i] - before[i]);
+            }
+          else if (repolarisation[i] == never && before[i] >= down_threshold && after[i] < down_threshold)
+            repolarisation[i] = t + dt * (down_threshold - before[i]) / (after[i] - before[i]);
         }
     }
 
@@ -40,7 +41,7 @@ namespace heart::ep
     const std::vector<double> &repolarisation_times() const { return repolarisation; }
 
   private:
-    double              threshold;
+    double              up_threshold, down_threshold;
     std::vector<double> activation, repolarisation;
   };
 } // namespace heart::ep

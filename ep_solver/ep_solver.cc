@@ -93,6 +93,9 @@ namespace heart::ep
       prm.declare_entry("Stimulus start", "0", Double(0), "[s]");
       prm.declare_entry("Stimulus duration", "2e-3", Double(0), "[s]");
       prm.declare_entry("Activation threshold", "0", Double(-200, 100), "[mV]");
+      prm.declare_entry("Repolarisation threshold", "-70", Double(-200, 100),
+                        "[mV]; about 90 % repolarisation of TTP06 (rest -85 mV, peak about +35 mV), so "
+                        "that the repolarisation map is an APD90-like map.");
       prm.declare_entry("Probes", "0,0,0; 0.02,0.007,0.003; 0.01,0.0035,0.0015", Anything(),
                         "Points [m] separated by ';', each at a mesh node: activation times "
                         "and potential traces. Default: Niederer's P1, P8, P9.");
@@ -177,6 +180,10 @@ namespace heart::ep
         throw InputError(f, "Electrophysiology/Stimulus points", "",
                          "a gaussian stimulus needs at least one point");
       threshold          = prm.get_double("Activation threshold");
+      repolarisation_threshold = prm.get_double("Repolarisation threshold");
+      if (repolarisation_threshold >= threshold)
+        throw InputError(f, "Electrophysiology/Repolarisation threshold", prm.get("Repolarisation threshold"),
+                         "must lie below the activation threshold");
       substeps           = prm.get_integer("Substeps");
       const auto entries = dealii::Utilities::split_string_list(prm.get("Deformation gradient"), ',');
       if (entries.size() != 9)
@@ -263,7 +270,7 @@ namespace heart::ep
 
     MonodomainParameters  p;
     Point<3>              lower, upper;
-    double                mesh_size = 5e-4, threshold = 0;
+    double                mesh_size = 5e-4, threshold = 0, repolarisation_threshold = -70;
     Stimulus           stimulus;
     std::vector<Point<3>> probes;
     std::vector<std::string> probe_names;
@@ -449,7 +456,7 @@ namespace heart::ep
           columns.push_back({"V_" + name, "mV"});
         traces = std::make_unique<CsvWriter>(context.output_dir + "/probes.csv", columns);
       }
-    ActivationMap       map(model.nodes().size(), threshold);
+    ActivationMap       map(model.nodes().size(), threshold, repolarisation_threshold);
     auto                progress = context.make_progress(n_steps, n_steps * dt);
     std::vector<double> before;
     std::vector<std::pair<double, std::string>> series; // (time, pvtu) for fields.pvd

@@ -56,14 +56,16 @@ TEST(ConductivityTensor, ShearTurnsTheSheetDirection)
 
 TEST(ActivationMap, LinearInterpolationOfTheCrossings)
 {
-  ActivationMap map(2, 0.0);
-  const double  v0[] = {-80, -80}, v1[] = {20, -60}, v2[] = {10, -40}, v3[] = {-10, -30};
-  map.update(0.0, 1.0, v0, v1); // node 0 crosses 0 mV at 0.8
-  map.update(1.0, 1.0, v1, v2);
-  map.update(2.0, 1.0, v2, v3); // node 0 falls through 0 mV at 2.5
+  ActivationMap map(2, 0.0, -70.0);
+  const double  v0[] = {-80, -80}, v1[] = {20, -60}, v2[] = {-10, -40}, v3[] = {10, -30}, v4[] = {-80, -30};
+  map.update(0.0, 1.0, v0, v1); // node 0 crosses 0 mV upwards at 0.8
+  map.update(1.0, 1.0, v1, v2); // a notch below 0 mV is not a repolarisation
+  map.update(2.0, 1.0, v2, v3);
+  map.update(3.0, 1.0, v3, v4); // node 0 falls through -70 mV at 3 + 80/90
   EXPECT_NEAR(map.activation_times()[0], 0.8, 1e-15);
-  EXPECT_NEAR(map.repolarisation_times()[0], 2.5, 1e-15);
+  EXPECT_NEAR(map.repolarisation_times()[0], 3 + 80.0 / 90, 1e-15);
   EXPECT_TRUE(std::isinf(map.activation_times()[1]));
+  EXPECT_TRUE(std::isinf(map.repolarisation_times()[1]));
 }
 
 TEST(Stimulus, GaussianShapeAndRepetition)
