@@ -5,7 +5,10 @@
 #include <deal.II/grid/grid_tools.h>
 #include <deal.II/grid/tria_description.h>
 
+#include <deal.II/fe/fe.h>
+
 #include <limits>
+#include <string>
 
 namespace heart
 {
@@ -60,5 +63,67 @@ namespace heart
       if (v == none)
         throw RunError("vertex_of_dof: a locally relevant DoF is on no local cell (not a P1 DoFHandler?)");
     return vertex;
+  }
+  std::array<dealii::Tensor<1, 3>, 3> interpolate_frame(const TetMesh &mesh, const std::array<PointField, 3> &frame,
+                                                        std::size_t cell, const dealii::Point<3> &x)
+  {
+    // Barycentric coordinates of the reference tetrahedron, whose vertices keep the mesh order.
+    const auto  &v         = mesh.cells[cell];
+    const double lambda[4] = {1 - x[0] - x[1] - x[2], x[0], x[1], x[2]};
+    dealii::Tensor<1, 3> f, s;
+    for (unsigned int k = 0; k < 4; ++k)
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        f[d] += lambda[k] * frame[0].values[3 * v[k] + d];
+        s[d] += lambda[k] * frame[1].values[3 * v[k] + d];
+      }
+    f /= f.norm();
+    s -= (s * f) * f;
+    s /= s.norm();
+    return {{f, s, dealii::cross_product_3d(f, s)}};
+  }
+
+  std::vector<LocatedPoint> locate_points(const dealii::DoFHandler<3> &dofs, const dealii::Mapping<3> &mapping,
+                                          const std::vector<dealii::Point<3>> &points)
+  {
+    const MPI_Comm comm = dofs.get_communicator();
+    const int      rank = dealii::Utilities::MPI::this_mpi_process(comm);
+    const int      none = std::numeric_limits<int>::max();
+    std::vector<LocatedPoint> located(points.size());
+    std::vector<int>          holder(points.size(), none), first(points.size());
+    for (const auto &cell : dofs.active_cell_iterators())
+      if (cell->is_locally_owned())
+        for (std::size_t k = 0; k < points.size(); ++k)
+          if (holder[k] == none)
+          {
+            dealii::Point<3> u;
+            try
+            {
+              u = mapping.transform_real_to_unit_cell(cell, points[k]);
+            }
+            catch (const dealii::Mapping<3>::ExcTransformationFailed &)
+            {
+              continue; // far outside this cell
+            }
+            // A loose tolerance: benchmark points on a curved boundary (an apex) lie on the
+            // faceted surface only up to round-off of the mesh generator.
+            if (cell->reference_cell().contains_point(u, 1e-6))
+            {
+              holder[k]        = rank;
+              located[k].unit  = u;
+              located[k].dofs.resize(cell->get_fe().n_dofs_per_cell());
+              cell->get_dof_indices(located[k].dofs);
+            }
+          }
+    // A point on a face between ranks: the lowest rank that holds it answers.
+    MPI_Allreduce(holder.data(), first.data(), int(points.size()), MPI_INT, MPI_MIN, comm);
+    for (std::size_t k = 0; k < points.size(); ++k)
+    {
+      if (first[k] == none)
+        throw InputError("point (" + std::to_string(points[k][0]) + ", " + std::to_string(points[k][1]) + ", " +
+                         std::to_string(points[k][2]) + ") m lies outside the mesh");
+      located[k].mine = first[k] == rank;
+    }
+    return located;
   }
 } // namespace heart

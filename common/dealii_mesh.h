@@ -2,8 +2,10 @@
 
 #include "tet_mesh.h"
 
+#include <deal.II/base/tensor.h>
 #include <deal.II/distributed/fully_distributed_tria.h>
 #include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/mapping.h>
 #include <deal.II/grid/tria.h>
 
 #include <vector>
@@ -22,4 +24,23 @@ namespace heart
   /// mesh vertex order, can be read into and written from distributed vectors.
   std::vector<unsigned int> vertex_of_dof(const dealii::DoFHandler<3> &dofs, const TetMesh &mesh,
                                           const dealii::IndexSet &relevant);
+
+  /// A per-vertex frame (f0, s0, n0 fields of a case folder) at a point of a cell, given in the
+  /// cell's unit coordinates: the P1 interpolant, orthonormalised (interpolated unit vectors
+  /// are not unit). `cell` is the mesh (coarse) cell index.
+  std::array<dealii::Tensor<1, 3>, 3> interpolate_frame(const TetMesh &mesh, const std::array<PointField, 3> &frame,
+                                                        std::size_t cell, const dealii::Point<3> &unit);
+
+  /// Where a point lies: on the one rank that answers for it (the lowest that holds it), the
+  /// DoFs of its cell and its unit coordinates there.
+  struct LocatedPoint
+  {
+    bool                                         mine = false;
+    std::vector<dealii::types::global_dof_index> dofs;
+    dealii::Point<3>                             unit;
+  };
+  /// Locates points in the locally owned cells (a setup-time search over cells and points).
+  /// A point in no cell of any rank is an InputError naming it.
+  std::vector<LocatedPoint> locate_points(const dealii::DoFHandler<3> &dofs, const dealii::Mapping<3> &mapping,
+                                          const std::vector<dealii::Point<3>> &points);
 } // namespace heart

@@ -118,25 +118,8 @@ namespace heart::ep
       std::fill(frames.begin(), frames.end(), std::array<Tensor<1, 3>, 3>{{parameters.f0, parameters.s0, parameters.n0}});
       return;
     }
-    // Linear interpolation on the cell's vertices (barycentric coordinates of the reference
-    // tetrahedron), then Gram-Schmidt: the interpolant of unit vectors is not unit.
-    const auto &vertices = mesh.cells[cell->id().get_coarse_cell_id()];
     for (unsigned int q = 0; q < quadrature.size(); ++q)
-    {
-      const Point<3> &x = quadrature.point(q);
-      const double    lambda[4] = {1 - x[0] - x[1] - x[2], x[0], x[1], x[2]};
-      Tensor<1, 3>    f, s;
-      for (unsigned int v = 0; v < 4; ++v)
-        for (unsigned int d = 0; d < 3; ++d)
-        {
-          f[d] += lambda[v] * vertex_frame[0].values[3 * vertices[v] + d];
-          s[d] += lambda[v] * vertex_frame[1].values[3 * vertices[v] + d];
-        }
-      f /= f.norm();
-      s -= (s * f) * f;
-      s /= s.norm();
-      frames[q] = {{f, s, dealii::cross_product_3d(f, s)}};
-    }
+      frames[q] = interpolate_frame(mesh, vertex_frame, cell->id().get_coarse_cell_id(), quadrature.point(q));
   }
 
   void Monodomain::rebuild_operators()
@@ -409,52 +392,18 @@ namespace heart::ep
   {
     dealii::PETScWrappers::MPI::Vector values;
     ghosted(field, values, false);
-    const int rank = dealii::Utilities::MPI::this_mpi_process(comm);
-    const int none = std::numeric_limits<int>::max();
-    std::vector<double> result(at.size(), 0.0);
-    std::vector<int>    finder(at.size(), none);
-    std::vector<std::vector<dealii::types::global_dof_index>> dofs(at.size());
-    std::vector<Point<3>> unit(at.size());
-    for (const auto &cell : dof_handler.active_cell_iterators())
-      if (cell->is_locally_owned())
-        for (std::size_t k = 0; k < at.size(); ++k)
-          if (finder[k] == none)
-            {
-              Point<3> u;
-              try
-                {
-                  u = mapping.transform_real_to_unit_cell(cell, at[k]);
-                }
-              catch (const dealii::Mapping<3>::ExcTransformationFailed &)
-                {
-                  continue; // far outside this cell
-                }
-              if (cell->reference_cell().contains_point(u, 1e-10))
-                {
-                  finder[k] = rank;
-                  unit[k]   = u;
-                  dofs[k].resize(fe.n_dofs_per_cell());
-                  cell->get_dof_indices(dofs[k]);
-                }
-            }
-    // A point on a face between ranks: the lowest rank that holds it answers.
-    std::vector<int> first(at.size());
-    MPI_Allreduce(finder.data(), first.data(), int(at.size()), MPI_INT, MPI_MIN, comm);
+    const std::vector<LocatedPoint> located = locate_points(dof_handler, mapping, at);
+    std::vector<double>             result(at.size(), 0.0);
     for (std::size_t k = 0; k < at.size(); ++k)
-      {
-        if (first[k] == none)
-          throw InputError("point (" + std::to_string(at[k][0]) + ", " + std::to_string(at[k][1]) +
-                           ", " + std::to_string(at[k][2]) + ") m lies outside the mesh");
-        if (first[k] == rank)
-          for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
-            {
-              // Skip vanishing weights: an unreached (infinite) node must not turn a point
-              // at or next to an activated node into NaN.
-              const double N = fe.shape_value(i, unit[k]);
-              if (std::abs(N) > 1e-12)
-                result[k] += values(dofs[k][i]) * N;
-            }
-      }
+      if (located[k].mine)
+        for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+          {
+            // Skip vanishing weights: an unreached (infinite) node must not turn a point
+            // at or next to an activated node into NaN.
+            const double N = fe.shape_value(i, located[k].unit);
+            if (std::abs(N) > 1e-12)
+              result[k] += values(located[k].dofs[i]) * N;
+          }
     MPI_Allreduce(MPI_IN_PLACE, result.data(), int(result.size()), MPI_DOUBLE, MPI_SUM, comm);
     return result;
   }

@@ -1,0 +1,132 @@
+#include "block_linear_solver.h"
+
+#include "errors.h"
+
+#include <string>
+
+namespace heart::mechanics
+{
+  namespace
+  {
+    void check(PetscErrorCode code, const char *what)
+    {
+      if (code != 0)
+        throw RunError(std::string("PETSc: ") + what + " failed with error " + std::to_string(code));
+    }
+  } // namespace
+
+  BlockLinearSolver::BlockLinearSolver(MPI_Comm comm, const dealii::IndexSet &owned,
+                                       const dealii::DynamicSparsityPattern &pattern,
+                                       const std::vector<dealii::Point<3>> &nodes, Method method)
+    : comm(comm)
+    , method(method)
+  {
+    const PetscInt n_local = owned.n_elements(), n = owned.size();
+    first                  = n_local > 0 ? owned.nth_index_in_set(0) : 0;
+    std::vector<PetscInt> diagonal(n_local, 0), off(n_local, 0);
+    for (PetscInt i = 0; i < n_local; ++i)
+      for (auto it = pattern.begin(first + i); it != pattern.end(first + i); ++it)
+        (owned.is_element(it->column()) ? diagonal[i] : off[i]) += 1;
+    check(MatCreate(comm, &matrix), "MatCreate");
+    check(MatSetSizes(matrix, n_local, n_local, n, n), "MatSetSizes");
+    check(MatSetType(matrix, MATAIJ), "MatSetType");
+    check(MatSetBlockSize(matrix, 3), "MatSetBlockSize");
+    check(MatSeqAIJSetPreallocation(matrix, 0, diagonal.data()), "MatSeqAIJSetPreallocation");
+    check(MatMPIAIJSetPreallocation(matrix, 0, diagonal.data(), 0, off.data()), "MatMPIAIJSetPreallocation");
+    check(MatSetOption(matrix, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE), "MatSetOption");
+    coordinates.reserve(3 * nodes.size());
+    for (const auto &p : nodes)
+      coordinates.insert(coordinates.end(), {p[0], p[1], p[2]});
+    check(KSPCreate(comm, &ksp), "KSPCreate");
+    check(KSPSetType(ksp, KSPGMRES), "KSPSetType");
+    check(KSPGMRESSetRestart(ksp, 200), "KSPGMRESSetRestart");
+  }
+
+  BlockLinearSolver::~BlockLinearSolver()
+  {
+    if (ksp)
+      KSPDestroy(&ksp);
+    if (matrix)
+      MatDestroy(&matrix);
+  }
+
+  void BlockLinearSolver::zero() { check(MatZeroEntries(matrix), "MatZeroEntries"); }
+
+  void BlockLinearSolver::add(const std::vector<dealii::types::global_dof_index> &dofs,
+                              const dealii::FullMatrix<double> &local)
+  {
+    const std::vector<PetscInt> rows(dofs.begin(), dofs.end());
+    check(MatSetValues(matrix, PetscInt(rows.size()), rows.data(), PetscInt(rows.size()), rows.data(),
+                       &local(0, 0), ADD_VALUES),
+          "MatSetValues");
+  }
+
+  void BlockLinearSolver::finish(const std::vector<PetscInt> &fixed, dealii::PETScWrappers::MPI::Vector &rhs)
+  {
+    check(MatAssemblyBegin(matrix, MAT_FINAL_ASSEMBLY), "MatAssemblyBegin");
+    check(MatAssemblyEnd(matrix, MAT_FINAL_ASSEMBLY), "MatAssemblyEnd");
+    // The identity rows get the mean diagonal, so that they do not distort the spectrum the
+    // AMG smoothers are tuned to.
+    Vec diagonal;
+    check(MatCreateVecs(matrix, &diagonal, nullptr), "MatCreateVecs");
+    check(MatGetDiagonal(matrix, diagonal), "MatGetDiagonal");
+    PetscReal sum;
+    PetscInt  n;
+    check(VecNorm(diagonal, NORM_1, &sum), "VecNorm");
+    check(VecGetSize(diagonal, &n), "VecGetSize");
+    check(VecDestroy(&diagonal), "VecDestroy");
+    check(MatZeroRowsColumns(matrix, PetscInt(fixed.size()), fixed.data(), sum / n, nullptr, nullptr), "MatZeroRowsColumns");
+    for (const PetscInt row : fixed)
+      rhs(row) = 0;
+    rhs.compress(dealii::VectorOperation::insert);
+  }
+
+  unsigned int BlockLinearSolver::solve(const dealii::PETScWrappers::MPI::Vector &b, dealii::PETScWrappers::MPI::Vector &x,
+                                        double relative_tolerance, bool rebuild)
+  {
+    auto attempt = [&](bool new_hierarchy) {
+      if (setups == 0)
+      {
+        PC pc;
+        check(KSPGetPC(ksp, &pc), "KSPGetPC");
+        check(KSPSetOperators(ksp, matrix, matrix), "KSPSetOperators");
+        if (method == Method::direct)
+        {
+          check(PCSetType(pc, PCLU), "PCSetType");
+          check(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS), "PCFactorSetMatSolverType");
+        }
+        else
+        {
+          check(PCSetType(pc, PCGAMG), "PCSetType");
+          check(PCSetCoordinates(pc, 3, PetscInt(coordinates.size() / 3), coordinates.data()), "PCSetCoordinates");
+        }
+        // PETSC_OPTIONS (e.g. "-pc_gamg_threshold 0.02 -ksp_monitor") can still tune both.
+        check(KSPSetFromOptions(ksp), "KSPSetFromOptions");
+      }
+      // The same matrix object and pattern: PETSc refactors numerically (the LU keeps its
+      // symbolic analysis) or rebuilds the hierarchy only when asked.
+      check(KSPSetOperators(ksp, matrix, matrix), "KSPSetOperators");
+      check(KSPSetReusePreconditioner(ksp, new_hierarchy || setups == 0 ? PETSC_FALSE : PETSC_TRUE),
+            "KSPSetReusePreconditioner");
+      setups += new_hierarchy || setups == 0;
+      check(KSPSetTolerances(ksp, relative_tolerance, 1e-300, PETSC_DEFAULT, 1000), "KSPSetTolerances");
+      check(KSPSolve(ksp, b, x), "KSPSolve");
+      KSPConvergedReason reason;
+      check(KSPGetConvergedReason(ksp, &reason), "KSPGetConvergedReason");
+      return reason > 0;
+    };
+    // A factorisation of a previous matrix is a poor preconditioner; refactoring is cheap here.
+    rebuild = rebuild || method == Method::direct;
+    if (!attempt(rebuild) && (rebuild || !attempt(true)))
+    {
+      KSPConvergedReason reason;
+      KSPGetConvergedReason(ksp, &reason);
+      throw RunError(std::string("mechanics: ") + (method == Method::direct ? "GMRES + MUMPS LU" : "GMRES + GAMG") +
+                     " did not converge (PETSc reason " + std::to_string(int(reason)) +
+                     ") to the relative tolerance " + std::to_string(relative_tolerance));
+    }
+    PetscInt iterations;
+    check(KSPGetIterationNumber(ksp, &iterations), "KSPGetIterationNumber");
+    return unsigned(iterations);
+  }
+} // namespace heart::mechanics

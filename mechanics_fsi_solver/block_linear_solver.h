@@ -1,0 +1,60 @@
+#pragma once
+
+#include <deal.II/base/index_set.h>
+#include <deal.II/base/point.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/petsc_vector.h>
+
+#include <petscksp.h>
+
+#include <vector>
+
+namespace heart::mechanics
+{
+  /// The linear systems of the solid: a PETSc AIJ matrix with block size 3 (the three
+  /// displacement components of a node are consecutive DoFs), solved by GMRES with smoothed
+  /// aggregation AMG (PETSc GAMG) that knows the six rigid-body modes, built from the node
+  /// coordinates, or by a sparse direct solver. deal.II 9.4's PETSc wrappers cannot set a block
+  /// size or a near-null space, hence the direct PETSc calls.
+  class BlockLinearSolver
+  {
+  public:
+    /// amg: GMRES + GAMG with rigid-body modes (large meshes). direct: a parallel sparse LU
+    /// (MUMPS), refactored at every solve (small benchmark meshes, nearly incompressible P2,
+    /// where GAMG needs hundreds of iterations).
+    enum class Method
+    {
+      amg,
+      direct
+    };
+    BlockLinearSolver(MPI_Comm comm, const dealii::IndexSet &owned, const dealii::DynamicSparsityPattern &pattern,
+                      const std::vector<dealii::Point<3>> &owned_node_coordinates, Method method);
+    ~BlockLinearSolver();
+    BlockLinearSolver(const BlockLinearSolver &) = delete;
+    BlockLinearSolver &operator=(const BlockLinearSolver &) = delete;
+
+    void zero();
+    void add(const std::vector<dealii::types::global_dof_index> &dofs, const dealii::FullMatrix<double> &local);
+    /// Finishes assembly and makes the rows and columns of the `fixed` DoFs (owned ones) the
+    /// identity, with their right-hand side entries zero (homogeneous increments).
+    void finish(const std::vector<PetscInt> &fixed, dealii::PETScWrappers::MPI::Vector &rhs);
+
+    /// Solves A x = b to the relative tolerance. The AMG hierarchy is rebuilt when asked
+    /// (and whenever a reused one fails to converge); a solve that still fails throws.
+    /// Returns the GMRES iterations.
+    unsigned int solve(const dealii::PETScWrappers::MPI::Vector &b, dealii::PETScWrappers::MPI::Vector &x,
+                       double relative_tolerance, bool rebuild_preconditioner);
+
+    unsigned int n_preconditioner_setups() const { return setups; }
+
+  private:
+    MPI_Comm            comm;
+    Mat                 matrix = nullptr;
+    KSP                 ksp    = nullptr;
+    PetscInt            first  = 0;
+    std::vector<double> coordinates;
+    unsigned int        setups = 0;
+    Method              method;
+  };
+} // namespace heart::mechanics

@@ -1,0 +1,249 @@
+// mechanics_fsi_solver: the solid mechanics of the heart wall (reference paper sec. 2.4 and
+// appendix A). This version runs the solid alone and quasi-statically, the mode of the Land
+// et al. 2015 benchmarks and of the diastolic ramp; the fluid and the coupled FSI come later.
+
+#include "errors.h"
+#include "mesh_tags.h"
+#include "program.h"
+#include "solid_mechanics.h"
+#include "summary.h"
+#include "tet_mesh.h"
+
+#include <deal.II/base/utilities.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace heart::mechanics
+{
+  namespace
+  {
+    std::vector<unsigned int> ids(const std::string &text, const std::string &file, const std::string &key)
+    {
+      std::vector<unsigned int> out;
+      for (const std::string &item : dealii::Utilities::split_string_list(text, ','))
+      {
+        const int id = dealii::Utilities::string_to_int(item);
+        if (id < 0 || id > 255)
+          throw InputError(file, key, text, "boundary ids are integers in [0, 255] (common/mesh_tags.h)");
+        out.push_back(unsigned(id));
+      }
+      return out;
+    }
+
+    Point<3> point(const std::string &text, const std::string &file, const std::string &key)
+    {
+      const auto parts = dealii::Utilities::split_string_list(text, ',');
+      if (parts.size() != 3)
+        throw InputError(file, key, text, "needs three comma-separated coordinates [m]");
+      return Point<3>(std::stod(parts[0]), std::stod(parts[1]), std::stod(parts[2]));
+    }
+  } // namespace
+
+  class MechanicsFsiSolver : public Program
+  {
+  public:
+    std::string participant() const override { return "mechanics"; }
+    std::string purpose() const override
+    {
+      return "nonlinear solid mechanics of the heart wall (Guccione / neo-Hookean, follower pressures, "
+             "active stress), quasi-static Newton with GMRES + GAMG";
+    }
+
+    void declare_parameters(dealii::ParameterHandler &prm) const override
+    {
+      using namespace dealii::Patterns;
+      prm.declare_entry("Mode", "solid", Selection("solid"), "solid: the wall alone, quasi-static.");
+      prm.declare_entry("Element degree", "1", Integer(1, 2), "P1 or P2 tetrahedra.");
+      prm.enter_subsection("Guccione");
+      prm.declare_entry("c", "880", Double(0), "[Pa] (reference paper table)");
+      prm.declare_entry("a_ff", "8", Double(0));
+      prm.declare_entry("a_ss", "6", Double(0));
+      prm.declare_entry("a_nn", "3", Double(0));
+      prm.declare_entry("a_fs", "12", Double(0));
+      prm.declare_entry("a_fn", "3", Double(0));
+      prm.declare_entry("a_sn", "3", Double(0));
+      prm.declare_entry("kappa", "5e4", Double(0), "Volumetric penalty [Pa].");
+      prm.leave_subsection();
+      prm.declare_entry("Ring shear modulus", "5e6", Double(0), "mu of the ring's neo-Hookean law [Pa].");
+      prm.declare_entry("Ring bulk penalty", "1e6", Double(0), "[Pa]");
+      prm.declare_entry("Aorta shear modulus", "5.25e5", Double(0), "[Pa]");
+      prm.declare_entry("Aorta bulk penalty", "1e6", Double(0), "[Pa]");
+      prm.declare_entry("Clamped boundaries", "2, 3", Anything(),
+                        "Boundary ids with d = 0 (default: the vein and aortic sections).");
+      prm.declare_entry("Pressure boundaries", "", Anything(),
+                        "Follower pressures at full load, 'id:pressure [Pa]' separated by ','.");
+      prm.declare_entry("Active tension", "0", Double(-1e7, 1e7), "Uniform T_act in the LV at full load [Pa].");
+      prm.declare_entry("Active stress form", "paper", Selection("paper|land"),
+                        "paper: P = T F f0⊗f0/sqrt(I4f). land: S = T f0⊗f0 (Land 2015 problem 3).");
+      prm.declare_entry("Load steps", "10", Integer(1, 10000));
+      prm.declare_entry("Newton tolerance", "1e-9", Double(1e-15, 1), "On |R| relative to its first value.");
+      prm.declare_entry("Newton maximum iterations", "25", Integer(1, 1000));
+      prm.declare_entry("Linear tolerance", "1e-8", Double(1e-14, 1), "GMRES, relative.");
+      prm.declare_entry("Linear solver", "direct", Selection("direct|amg"),
+                        "direct: MUMPS LU, refactored every Newton iteration (benchmark sizes). amg: GMRES + "
+                        "GAMG with the rigid-body modes, reused within a load step (large meshes).");
+      prm.declare_entry("Output points", "", Anything(), "Reference points [m] separated by ';'.");
+      prm.declare_entry("Output point names", "", Anything(), "One name per point, ','-separated.");
+      prm.declare_entry("Land ellipsoid midline", "false", Bool(),
+                        "Write the deformed endo- and epicardial midlines of Land problems 2-3.");
+    }
+
+    void parse_parameters(dealii::ParameterHandler &prm, const SceneSettings &scene) override
+    {
+      const std::string &f = scene.file;
+      if (scene.case_folder.empty())
+        throw InputError(f, "Case/Folder", "", "mechanics needs a case folder (docs/geometry.md)");
+      folder   = scene.case_folder;
+      p.degree = prm.get_integer("Element degree");
+      prm.enter_subsection("Guccione");
+      p.guccione = {prm.get_double("c"),    prm.get_double("a_ff"), prm.get_double("a_ss"), prm.get_double("a_nn"),
+                    prm.get_double("a_fs"), prm.get_double("a_fn"), prm.get_double("a_sn"), prm.get_double("kappa")};
+      prm.leave_subsection();
+      p.ring_mu     = prm.get_double("Ring shear modulus");
+      p.ring_kappa  = prm.get_double("Ring bulk penalty");
+      p.aorta_mu    = prm.get_double("Aorta shear modulus");
+      p.aorta_kappa = prm.get_double("Aorta bulk penalty");
+      p.clamped     = ids(prm.get("Clamped boundaries"), f, "Mechanics/Clamped boundaries");
+      p.pressure.clear();
+      for (const std::string &item : dealii::Utilities::split_string_list(prm.get("Pressure boundaries"), ','))
+      {
+        const auto parts = dealii::Utilities::split_string_list(item, ':');
+        if (parts.size() != 2)
+          throw InputError(f, "Mechanics/Pressure boundaries", item, "each entry reads 'id:pressure'");
+        p.pressure[ids(parts[0], f, "Mechanics/Pressure boundaries")[0]] = std::stod(parts[1]);
+      }
+      p.active_tension        = prm.get_double("Active tension");
+      p.normalised_active     = prm.get("Active stress form") == "paper";
+      p.load_steps            = prm.get_integer("Load steps");
+      p.newton_tolerance      = prm.get_double("Newton tolerance");
+      p.max_newton_iterations = prm.get_integer("Newton maximum iterations");
+      p.linear_tolerance      = prm.get_double("Linear tolerance");
+      p.linear_solver         = prm.get("Linear solver") == "direct" ? BlockLinearSolver::Method::direct
+                                                                     : BlockLinearSolver::Method::amg;
+      points.clear();
+      for (const std::string &item : dealii::Utilities::split_string_list(prm.get("Output points"), ';'))
+        points.push_back(point(item, f, "Mechanics/Output points"));
+      names = dealii::Utilities::split_string_list(prm.get("Output point names"), ',');
+      if (names.size() != points.size())
+        throw InputError(f, "Mechanics/Output point names", prm.get("Output point names"),
+                         "needs one name per output point (" + std::to_string(points.size()) + ")");
+      midline = prm.get_bool("Land ellipsoid midline");
+    }
+
+    void run(RunContext &context) override;
+
+  private:
+    /// The case's solid mesh and its fields (fibres; c_buf where the case has a ring).
+    void load_case(SolidMechanics &solid) const;
+    /// Land et al. 2015's midline points: endocardium then epicardium, apex to base.
+    static std::vector<Point<3>> land_midline();
+    void write_midline(const RunContext &context, const std::vector<Point<3>> &line,
+                       const std::vector<Point<3>> &moved) const;
+
+    SolidParameters          p;
+    std::string              folder;
+    std::vector<Point<3>>    points;
+    std::vector<std::string> names;
+    bool                     midline = false;
+  };
+
+  void MechanicsFsiSolver::load_case(SolidMechanics &solid) const
+  {
+    const std::string file = folder + "/solid.msh", fields = folder + "/solid_fields.h5";
+    const TetMesh     mesh = read_mesh(file, {});
+    std::array<PointField, 3> frame{{read_field(fields, "f0", mesh.points.size()), read_field(fields, "s0", mesh.points.size()),
+                                     read_field(fields, "n0", mesh.points.size())}};
+    PointField c_buf;
+    const bool has_ring = std::count(mesh.materials.begin(), mesh.materials.end(), tags::solid_ring) > 0;
+    if (has_ring)
+      c_buf = read_field(fields, "c_buf", mesh.points.size());
+    for (const auto &[id, pressure] : p.pressure)
+      if (std::count(mesh.face_ids.begin(), mesh.face_ids.end(), id) == 0)
+        throw InputError(file + ": no face has the boundary id " + std::to_string(id) + " of Mechanics/Pressure boundaries");
+    solid.create_from_mesh(mesh, frame, c_buf);
+  }
+
+  std::vector<Point<3>> MechanicsFsiSolver::land_midline()
+  {
+    // Land et al. 2015: x = r_s sin u, z = r_l cos u in the plane y = 0, u from the apex (-π) to
+    // the base z = 5 mm, on the endocardium (7, 17 mm) and the epicardium (10, 20 mm). Both
+    // lines are taken 0.1 mm inside the wall: the faceted mesh surface lies up to its chord
+    // sagitta (about h²/(8 r), 0.03-0.1 mm) inside the curved one.
+    std::vector<Point<3>> line;
+    const int             n = 40;
+    for (const auto &[rs, rl] : {std::pair{7.1e-3, 17.1e-3}, std::pair{9.9e-3, 19.9e-3}})
+    {
+      const double u_end = -std::acos(5e-3 / rl);
+      for (int k = 0; k <= n; ++k)
+      {
+        const double u = -M_PI + (u_end + M_PI) * k / n;
+        line.emplace_back(-rs * std::sin(u), 0, rl * std::cos(u));
+      }
+    }
+    return line;
+  }
+
+  void MechanicsFsiSolver::write_midline(const RunContext &context, const std::vector<Point<3>> &line,
+                                         const std::vector<Point<3>> &moved) const
+  {
+    const std::size_t n = line.size() / 2 - 1;
+    if (!context.logger.is_root())
+      return;
+    std::ofstream out(context.output_dir + "/midline.csv");
+    out << "surface,x0 [m],z0 [m],x [m],y [m],z [m]\n";
+    out.precision(9);
+    for (std::size_t k = 0; k < line.size(); ++k)
+      out << (k <= n ? "endo" : "epi") << "," << line[k][0] << "," << line[k][2] << "," << moved[k][0] << ","
+          << moved[k][1] << "," << moved[k][2] << "\n";
+  }
+
+  void MechanicsFsiSolver::run(RunContext &context)
+  {
+    SolidMechanics solid(context.comm, p, context.timers);
+    load_case(solid);
+    solid.setup();
+    std::vector<Point<3>> tracked = points;
+    const std::vector<Point<3>> line = midline ? land_midline() : std::vector<Point<3>>();
+    tracked.insert(tracked.end(), line.begin(), line.end());
+    solid.track(tracked);
+    context.logger.info(std::to_string(solid.n_vertices()) + " vertices, " + std::to_string(solid.n_dofs()) + " P" +
+                        std::to_string(p.degree) + " DoFs, " + std::to_string(p.load_steps) + " load steps");
+    const auto records = solid.ramp([&](const std::string &line) { context.logger.info(line); });
+    const std::vector<Point<3>> moved = solid.deformed();
+    solid.write(context.output_dir, "displacement");
+    if (midline)
+      write_midline(context, line, {moved.begin() + points.size(), moved.end()});
+
+    unsigned long newton = 0, linear = 0;
+    for (const NewtonRecord &r : records)
+    {
+      newton += r.linear_iterations.size();
+      for (unsigned int k : r.linear_iterations)
+        linear += k;
+    }
+    if (!context.logger.is_root())
+      return;
+    Summary s;
+    s.add("scene", context.scene.name);
+    for (std::size_t k = 0; k < points.size(); ++k)
+      for (unsigned int c = 0; c < 3; ++c)
+        s.add(names[k] + "_" + "xyz"[c] + "_mm", 1e3 * moved[k][c]);
+    s.add("element_degree", double(p.degree));
+    s.add("vertices", double(solid.n_vertices()));
+    s.add("dofs", double(solid.n_dofs()));
+    s.add("load_steps", double(records.size()));
+    s.add("newton_iterations", double(newton));
+    s.add("gmres_iterations_per_newton", newton ? double(linear) / newton : 0.0);
+    s.add("kappa_Pa", p.guccione.kappa);
+    s.merge_into(context.summary_file());
+  }
+} // namespace heart::mechanics
+
+int main(int argc, char **argv)
+{
+  heart::mechanics::MechanicsFsiSolver program;
+  return heart::run_program(argc, argv, program);
+}

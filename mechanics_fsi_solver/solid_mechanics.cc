@@ -1,0 +1,383 @@
+#include "solid_mechanics.h"
+
+#include "dealii_mesh.h"
+#include "errors.h"
+#include "mesh_tags.h"
+
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/lac/sparsity_tools.h>
+#include <deal.II/numerics/data_out.h>
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace heart::mechanics
+{
+  namespace
+  {
+    std::string where(const Point<3> &x)
+    {
+      std::ostringstream s;
+      s << "(" << x[0] << ", " << x[1] << ", " << x[2] << ") m";
+      return s.str();
+    }
+  } // namespace
+
+  SolidMechanics::SolidMechanics(MPI_Comm comm, const SolidParameters &parameters, Timers &timers)
+    : comm(comm)
+    , parameters(parameters)
+    , timers(timers)
+    , triangulation(comm)
+    , fe(dealii::FE_SimplexP<3>(parameters.degree), 3)
+    , mapping(dealii::FE_SimplexP<3>(1))
+    , guccione(parameters.guccione)
+    , ring_law(parameters.ring_mu, parameters.ring_kappa)
+    , aorta_law(parameters.aorta_mu, parameters.aorta_kappa)
+    , blend(guccione, ring_law)
+  {}
+
+  void SolidMechanics::create_from_mesh(const TetMesh &case_mesh, const std::array<PointField, 3> &fibres,
+                                        const PointField &buffer)
+  {
+    Timers::Scope scope(timers.section("mesh"));
+    mesh  = case_mesh;
+    frame = fibres;
+    c_buf = buffer;
+    build_distributed(mesh, triangulation);
+  }
+
+  void SolidMechanics::setup()
+  {
+    Timers::Scope scope(timers.section("setup"));
+    dofs.reinit(triangulation);
+    dofs.distribute_dofs(fe);
+    owned = dofs.locally_owned_dofs();
+    dealii::DoFTools::extract_locally_relevant_dofs(dofs, relevant);
+    dealii::DynamicSparsityPattern pattern(relevant);
+    dealii::DoFTools::make_sparsity_pattern(dofs, pattern);
+    dealii::SparsityTools::distribute_sparsity_pattern(pattern, owned, comm, relevant);
+
+    // The owned DoFs come in (x, y, z) triples of one node: the block structure GAMG uses.
+    std::map<dealii::types::global_dof_index, Point<3>> support;
+    dealii::DoFTools::map_dofs_to_support_points(mapping, dofs, support);
+    std::vector<Point<3>> nodes;
+    for (std::size_t i = 0; i < owned.n_elements(); i += 3)
+    {
+      const auto dof = owned.nth_index_in_set(i);
+      if (i + 2 >= owned.n_elements() || support.at(dof).distance(support.at(dof + 2)) > 0)
+        throw RunError("mechanics: the displacement DoFs are not numbered node by node");
+      nodes.push_back(support.at(dof));
+    }
+    linear = std::make_unique<BlockLinearSolver>(comm, owned, pattern, nodes, parameters.linear_solver);
+
+    const std::set<dealii::types::boundary_id> clamped(parameters.clamped.begin(), parameters.clamped.end());
+    const dealii::IndexSet fixed_dofs = dealii::DoFTools::extract_boundary_dofs(dofs, dealii::ComponentMask(), clamped);
+    for (const auto dof : fixed_dofs)
+      if (owned.is_element(dof))
+        fixed.push_back(PetscInt(dof));
+    if (dealii::Utilities::MPI::sum(fixed.size(), comm) == 0)
+      throw InputError("Mechanics/Clamped boundaries: no face of the mesh carries these ids; the solid "
+                       "would float (rigid-body motion)");
+
+    displacement.reinit(owned, comm);
+    residual.reinit(owned, comm);
+    increment.reinit(owned, comm);
+    ghosted.reinit(owned, relevant, comm);
+    const unsigned int n = fe.n_dofs_per_cell();
+    B.resize(n);
+    CB.resize(n);
+    shape_gradients.resize(n);
+  }
+
+  void SolidMechanics::assemble_cell(const dealii::DoFHandler<3>::active_cell_iterator &cell, dealii::FEValues<3> &values,
+                                     double load, bool with_tangent, dealii::FullMatrix<double> &K,
+                                     dealii::Vector<double> &R)
+  {
+    const dealii::FEValuesExtractors::Vector d(0);
+    const unsigned int                       n = fe.n_dofs_per_cell();
+    values.reinit(cell);
+    values[d].get_function_gradients(ghosted, gradients);
+    const auto   material = cell->material_id();
+    const bool   muscle   = material == tags::solid_lv || material == tags::solid_la;
+    const auto   coarse   = cell->id().get_coarse_cell_id();
+    StressResponse r;
+    for (unsigned int q = 0; q < values.n_quadrature_points; ++q)
+    {
+      const Tensor<2, 3> F = dealii::unit_symmetric_tensor<3>() + gradients[q];
+      if (!(dealii::determinant(F) > 0))
+      {
+        // Recorded, not thrown: every rank must still reach the collective end of assembly.
+        if (inverted.empty())
+          inverted = "inverted element at " + where(values.quadrature_point(q)) +
+                     " (det F = " + std::to_string(dealii::determinant(F)) + ")";
+        continue;
+      }
+      Frame local{Tensor<1, 3>({1, 0, 0}), Tensor<1, 3>({0, 1, 0}), Tensor<1, 3>({0, 0, 1})};
+      const Point<3> unit = values.get_quadrature().point(q);
+      if (!frame[0].values.empty())
+      {
+        const auto f = interpolate_frame(mesh, frame, coarse, unit);
+        local        = {f[0], f[1], f[2]};
+      }
+      double buffer = 1;
+      if (!c_buf.values.empty())
+      {
+        const auto  &v         = mesh.cells[coarse];
+        const double lambda[4] = {1 - unit[0] - unit[1] - unit[2], unit[0], unit[1], unit[2]};
+        buffer                 = 0;
+        for (unsigned int k = 0; k < 4; ++k)
+          buffer += lambda[k] * c_buf.values[v[k]];
+      }
+      if (muscle)
+        blend.evaluate(F, local, buffer, r);
+      else
+        (material == tags::solid_aa ? aorta_law : ring_law).evaluate(F, local, r);
+      if (material == tags::solid_lv && parameters.active_tension != 0)
+        add_active_stress(F, local.f, load * parameters.active_tension, parameters.normalised_active, r);
+      const Tensor<2, 3> P  = F * Tensor<2, 3>(r.S);
+      const double       dx = values.JxW(q);
+      for (unsigned int i = 0; i < n; ++i)
+      {
+        const unsigned int c = fe.system_to_component_index(i).first;
+        shape_gradients[i]   = values.shape_grad_component(i, q, c);
+        R(i) += (P * shape_gradients[i])[c] * dx;
+        if (with_tangent)
+        {
+          // sym(Fᵀ G_i) with G_i = e_c ⊗ ∇N_i, and ℂ : that.
+          Tensor<1, 3> row;
+          for (unsigned int a = 0; a < 3; ++a)
+            row[a] = F[c][a];
+          B[i]  = dealii::symmetrize(dealii::outer_product(row, shape_gradients[i]));
+          CB[i] = r.C * B[i];
+        }
+      }
+      if (!with_tangent)
+        continue;
+      for (unsigned int i = 0; i < n; ++i)
+      {
+        const unsigned int ci  = fe.system_to_component_index(i).first;
+        const Tensor<1, 3> S_g = Tensor<2, 3>(r.S) * shape_gradients[i];
+        for (unsigned int j = 0; j < n; ++j)
+          K(i, j) += (B[i] * CB[j] + (ci == fe.system_to_component_index(j).first ? S_g * shape_gradients[j] : 0.0)) * dx;
+      }
+    }
+  }
+
+  void SolidMechanics::assemble_pressure(dealii::FEFaceValues<3> &values, double p, bool with_tangent,
+                                         dealii::FullMatrix<double> &K, dealii::Vector<double> &R)
+  {
+    // Follower load: the traction -p n da = -p J F^-T N dA; its residual is +∫ p J F^-T N · φ_i.
+    const dealii::FEValuesExtractors::Vector d(0);
+    const unsigned int                       n = fe.n_dofs_per_cell();
+    values[d].get_function_gradients(ghosted, gradients);
+    for (unsigned int q = 0; q < values.n_quadrature_points; ++q)
+    {
+      const Tensor<2, 3> F     = dealii::unit_symmetric_tensor<3>() + gradients[q];
+      const double       J     = dealii::determinant(F);
+      const Tensor<2, 3> Finv  = dealii::invert(F);
+      const Tensor<1, 3> FiTN  = dealii::transpose(Finv) * values.normal_vector(q);
+      const double       scale = p * values.JxW(q);
+      for (unsigned int i = 0; i < n; ++i)
+      {
+        const unsigned int ci  = fe.system_to_component_index(i).first;
+        const double       phi = values.shape_value_component(i, q, ci);
+        if (phi == 0)
+          continue;
+        R(i) += scale * J * FiTN[ci] * phi;
+        if (!with_tangent)
+          continue;
+        for (unsigned int j = 0; j < n; ++j)
+        {
+          // d(J F^-T N)[G_j] = J (tr(F^-1 G_j) F^-T N - F^-T G_jᵀ F^-T N), G_j = e_cj ⊗ ∇N_j.
+          const unsigned int cj = fe.system_to_component_index(j).first;
+          const Tensor<1, 3> g  = values.shape_grad_component(j, q, cj);
+          double             trace = 0;
+          for (unsigned int a = 0; a < 3; ++a)
+            trace += Finv[a][cj] * g[a];
+          const Tensor<1, 3> FiTg = dealii::transpose(Finv) * g;
+          K(i, j) += scale * phi * J * (trace * FiTN[ci] - FiTg[ci] * FiTN[cj]);
+        }
+      }
+    }
+  }
+
+  double SolidMechanics::assemble(double load, bool with_tangent)
+  {
+    Timers::Scope scope(timers.section(with_tangent ? "assembly (residual + tangent)" : "assembly (residual)"));
+    ghosted = displacement;
+    residual = 0;
+    inverted.clear();
+    if (with_tangent)
+      linear->zero();
+    const dealii::QGaussSimplex<3> quadrature(parameters.degree + 1);
+    const dealii::QGaussSimplex<2> face_quadrature(parameters.degree + 1);
+    dealii::FEValues<3>     values(mapping, fe, quadrature,
+                               dealii::update_gradients | dealii::update_JxW_values | dealii::update_quadrature_points);
+    dealii::FEFaceValues<3> face_values(mapping, fe, face_quadrature,
+                                        dealii::update_values | dealii::update_gradients |
+                                          dealii::update_normal_vectors | dealii::update_JxW_values);
+    gradients.resize(std::max(quadrature.size(), face_quadrature.size()));
+    const unsigned int                           n = fe.n_dofs_per_cell();
+    dealii::FullMatrix<double>                   K(n, n);
+    dealii::Vector<double>                       R(n);
+    std::vector<dealii::types::global_dof_index> indices(n);
+    for (const auto &cell : dofs.active_cell_iterators())
+    {
+      if (!cell->is_locally_owned())
+        continue;
+      K = 0;
+      R = 0;
+      gradients.resize(quadrature.size());
+      assemble_cell(cell, values, load, with_tangent, K, R);
+      for (const unsigned int f : cell->face_indices())
+        if (cell->face(f)->at_boundary())
+        {
+          const auto it = parameters.pressure.find(cell->face(f)->boundary_id());
+          if (it == parameters.pressure.end())
+            continue;
+          face_values.reinit(cell, f);
+          gradients.resize(face_quadrature.size());
+          assemble_pressure(face_values, load * it->second, with_tangent, K, R);
+        }
+      cell->get_dof_indices(indices);
+      residual.add(indices, R);
+      if (with_tangent)
+        linear->add(indices, K);
+    }
+    residual.compress(dealii::VectorOperation::add);
+    if (dealii::Utilities::MPI::max(int(!inverted.empty()), comm))
+    {
+      if (with_tangent)
+        linear->finish(fixed, residual); // leaves the matrix assembled for the next attempt
+      throw RunError("mechanics: " + (inverted.empty() ? std::string("inverted element on another rank") : inverted) +
+                     " at load factor " + std::to_string(load));
+    }
+    if (with_tangent)
+      linear->finish(fixed, residual);
+    else
+    {
+      for (const PetscInt row : fixed)
+        residual(row) = 0;
+      residual.compress(dealii::VectorOperation::insert);
+    }
+    const double norm = residual.l2_norm();
+    if (!std::isfinite(norm))
+      throw RunError("mechanics: the residual is not finite at load factor " + std::to_string(load));
+    return norm;
+  }
+
+  bool SolidMechanics::newton(double load, NewtonRecord &record)
+  {
+    const dealii::PETScWrappers::MPI::Vector start = displacement;
+    try
+    {
+      double first = 0, step = std::numeric_limits<double>::max();
+      for (unsigned int it = 0; it <= parameters.max_newton_iterations; ++it)
+      {
+        const double norm = assemble(load, true);
+        record.residuals.push_back(norm);
+        first = it == 0 ? norm : first;
+        // The residual stalls at round-off (about 1e-16 here) before a relative 1e-9 of a tiny
+        // first residual: a vanishing last increment also means convergence.
+        if (norm <= parameters.newton_tolerance * first || norm == 0 ||
+            step <= parameters.increment_tolerance * displacement.l2_norm())
+          return true;
+        if (it == parameters.max_newton_iterations)
+          break;
+        residual *= -1;
+        Timers::Scope scope(timers.section("linear solve"));
+        record.linear_iterations.push_back(linear->solve(residual, increment, parameters.linear_tolerance, it == 0));
+        displacement += increment;
+        step = increment.l2_norm();
+      }
+    }
+    catch (const RunError &e)
+    {
+      // An inverted trial state or a failed linear solve: the step is retried with a smaller
+      // increment (and a fresh preconditioner).
+      failure = e.what();
+    }
+    displacement = start;
+    return false;
+  }
+
+  std::vector<NewtonRecord> SolidMechanics::ramp(const std::function<void(const std::string &)> &report)
+  {
+    std::vector<NewtonRecord> records;
+    const double              nominal = 1.0 / parameters.load_steps;
+    double                    load = 0, step = nominal;
+    unsigned int              halvings = 0, successes = 0;
+    while (load < 1 - 1e-12)
+    {
+      NewtonRecord record{std::min(1.0, load + step), {}, {}};
+      if (newton(record.load, record))
+      {
+        load = record.load;
+        std::ostringstream line;
+        line << "load " << load << ": " << record.residuals.size() - 1 << " Newton iterations, |R|";
+        for (double r : record.residuals)
+          line << " " << r;
+        line << ", GMRES";
+        for (unsigned int k : record.linear_iterations)
+          line << " " << k;
+        report(line.str());
+        records.push_back(record);
+        // After a halving, two easy steps in a row let the step grow back towards nominal.
+        if (++successes >= 2 && step < nominal && record.residuals.size() <= 6)
+          step = std::min(nominal, 2 * step), successes = 0;
+        continue;
+      }
+      successes = 0;
+      if (++halvings > parameters.max_step_halvings)
+        throw RunError("mechanics: Newton did not converge at load factor " + std::to_string(record.load) +
+                       " after " + std::to_string(parameters.max_step_halvings) + " halvings of the load step");
+      step /= 2;
+      std::ostringstream history;
+      for (double r : record.residuals)
+        history << " " << r;
+      report("load " + std::to_string(record.load) + ": |R|" + history.str());
+      report("load " + std::to_string(record.load) + ": Newton failed (" +
+             (failure.empty() ? "no convergence in " + std::to_string(parameters.max_newton_iterations) + " iterations" : failure) +
+             "), load step halved to " + std::to_string(step));
+      failure.clear();
+    }
+    ghosted = displacement;
+    return records;
+  }
+
+  void SolidMechanics::track(const std::vector<Point<3>> &points)
+  {
+    tracked = points;
+    located = locate_points(dofs, mapping, points);
+  }
+
+  std::vector<Point<3>> SolidMechanics::deformed() const
+  {
+    const std::vector<Point<3>> &points = tracked;
+    std::vector<double>          d(3 * points.size(), 0.0);
+    for (std::size_t k = 0; k < points.size(); ++k)
+      if (located[k].mine)
+        for (unsigned int i = 0; i < fe.n_dofs_per_cell(); ++i)
+          d[3 * k + fe.system_to_component_index(i).first] += ghosted(located[k].dofs[i]) * fe.shape_value(i, located[k].unit);
+    MPI_Allreduce(MPI_IN_PLACE, d.data(), int(d.size()), MPI_DOUBLE, MPI_SUM, comm);
+    std::vector<Point<3>> out(points);
+    for (std::size_t k = 0; k < points.size(); ++k)
+      for (unsigned int c = 0; c < 3; ++c)
+        out[k][c] += d[3 * k + c];
+    return out;
+  }
+
+  std::string SolidMechanics::write(const std::string &dir, const std::string &name) const
+  {
+    Timers::Scope    scope(timers.section("output"));
+    dealii::DataOut<3> out;
+    out.attach_dof_handler(dofs);
+    out.add_data_vector(ghosted, std::vector<std::string>(3, "displacement"), dealii::DataOut<3>::type_dof_data,
+                        std::vector<dealii::DataComponentInterpretation::DataComponentInterpretation>(
+                          3, dealii::DataComponentInterpretation::component_is_part_of_vector));
+    out.build_patches(mapping, parameters.degree);
+    return out.write_vtu_with_pvtu_record(dir + "/", name, 0, comm, 4);
+  }
+} // namespace heart::mechanics

@@ -1,0 +1,120 @@
+#pragma once
+
+#include "block_linear_solver.h"
+#include "dealii_mesh.h"
+#include "material_laws.h"
+#include "tet_mesh.h"
+#include "timers.h"
+
+#include <deal.II/distributed/fully_distributed_tria.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe_simplex_p.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_fe.h>
+#include <deal.II/lac/petsc_vector.h>
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace heart::mechanics
+{
+  using dealii::Point;
+
+  struct SolidParameters
+  {
+    unsigned int         degree = 1;
+    Guccione::Parameters guccione{880, 8, 6, 3, 12, 3, 3, 5e4}; ///< reference paper table [Pa]
+    double ring_mu = 5e6, ring_kappa = 1e6;      ///< neo-Hookean of the ring [Pa] (paper table)
+    double aorta_mu = 5.25e5, aorta_kappa = 1e6; ///< neo-Hookean of the aorta [Pa]
+    std::vector<unsigned int>        clamped;   ///< boundary ids with d = 0
+    std::map<unsigned int, double>   pressure;  ///< boundary id -> follower pressure [Pa] at full load
+    double       active_tension   = 0;          ///< uniform T_act [Pa] at full load
+    bool         normalised_active = true;      ///< paper's T F f0⊗f0/sqrt(I4f), else Land's T f0⊗f0
+    unsigned int load_steps       = 10;
+    unsigned int max_newton_iterations = 25;
+    double       newton_tolerance = 1e-9;       ///< on the residual, relative to its first norm
+    double       increment_tolerance = 1e-10;   ///< or on the last increment, relative to |d|
+    double       linear_tolerance = 1e-8;       ///< GMRES, relative
+    unsigned int max_step_halvings = 6;
+    BlockLinearSolver::Method linear_solver = BlockLinearSolver::Method::direct;
+  };
+
+  /// Newton's history of one load step.
+  struct NewtonRecord
+  {
+    double                    load;
+    std::vector<double>       residuals;          ///< ‖R‖ before each iteration and at the end
+    std::vector<unsigned int> linear_iterations;
+  };
+
+  /// Quasi-static nonlinear elasticity of the heart wall in the reference configuration
+  /// (reference paper sec. 2.4, appendix A; Land et al. 2015): P1 or P2 tetrahedra, the
+  /// Guccione law (blended with neo-Hookean by c_buf where given, neo-Hookean in the ring and
+  /// the aorta), follower pressure loads, active stress along the fibres, clamped boundaries.
+  /// Newton's method with the exact tangent; GMRES + GAMG with the rigid-body modes.
+  class SolidMechanics
+  {
+  public:
+    SolidMechanics(MPI_Comm comm, const SolidParameters &parameters, Timers &timers);
+
+    /// The case mesh, its per-vertex fibre frame and (optionally, may be empty) c_buf.
+    void create_from_mesh(const TetMesh &mesh, const std::array<PointField, 3> &frame, const PointField &c_buf);
+    void setup();
+
+    /// Ramps the loads (pressures, active tension) from 0 to their full values in load steps;
+    /// a load step whose Newton iteration fails is halved (at most max_step_halvings times),
+    /// which is logged through `report`. Returns one record per accepted step.
+    std::vector<NewtonRecord> ramp(const std::function<void(const std::string &)> &report);
+
+    /// Locates reference points (before the long work, so that a point outside the mesh stops
+    /// the run at once); deformed() then gives their positions.
+    void track(const std::vector<Point<3>> &points);
+    /// Deformed positions x + d(x) of the tracked points (on every rank).
+    std::vector<Point<3>> deformed() const;
+    /// ParaView output: displacement on the reference mesh, <dir>/<name>.pvtu.
+    std::string write(const std::string &dir, const std::string &name) const;
+
+    dealii::types::global_dof_index n_dofs() const { return dofs.n_dofs(); }
+    unsigned int                    n_vertices() const { return mesh.points.size(); }
+
+  private:
+    /// Residual (and, with a matrix, the tangent) at the current displacement and load factor.
+    double assemble(double load, bool with_tangent);
+    void   assemble_cell(const dealii::DoFHandler<3>::active_cell_iterator &cell, dealii::FEValues<3> &values,
+                         double load, bool with_tangent, dealii::FullMatrix<double> &K, dealii::Vector<double> &R);
+    void   assemble_pressure(dealii::FEFaceValues<3> &values, double p, bool with_tangent,
+                             dealii::FullMatrix<double> &K, dealii::Vector<double> &R);
+    /// Newton at a fixed load; false (and d restored) if it does not converge.
+    bool newton(double load, NewtonRecord &record);
+
+    MPI_Comm                                             comm;
+    SolidParameters                                      parameters;
+    Timers                                              &timers;
+    dealii::parallel::fullydistributed::Triangulation<3> triangulation;
+    dealii::FESystem<3>                                  fe;
+    dealii::MappingFE<3>                                 mapping;
+    dealii::DoFHandler<3>                                dofs;
+    dealii::IndexSet                                     owned, relevant;
+    TetMesh                                              mesh;
+    std::array<PointField, 3>                            frame;
+    PointField                                           c_buf;
+    Guccione                                             guccione;
+    NeoHookean                                           ring_law, aorta_law;
+    BlendedLaw                                           blend; ///< Guccione and the ring's law, by c_buf
+    std::unique_ptr<BlockLinearSolver>                   linear;
+    std::vector<PetscInt>                                fixed;
+    std::string                                          failure;  ///< why the last Newton attempt failed
+    std::string                                          inverted; ///< first inverted point of this assembly
+    std::vector<Point<3>>                                tracked;
+    std::vector<LocatedPoint>                            located;
+    dealii::PETScWrappers::MPI::Vector                   displacement, ghosted, residual, increment;
+    /// Per quadrature point scratch, sized once (no allocation in the cell loop).
+    std::vector<Tensor<2, 3>>                            gradients;
+    std::vector<SymmetricTensor<2, 3>>                   B, CB;
+    std::vector<Tensor<1, 3>>                            shape_gradients;
+  };
+} // namespace heart::mechanics
