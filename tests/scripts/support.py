@@ -18,9 +18,9 @@ def environment(output_root):
     return env
 
 
-def run(command, output_root, timeout=300):
+def run(command, output_root, timeout=300, cwd=None):
     return subprocess.run([str(c) for c in command], env=environment(output_root),
-                          capture_output=True, text=True, timeout=timeout)
+                          capture_output=True, text=True, timeout=timeout, cwd=cwd)
 
 
 def scene(directory, text, name="scene.prm"):

@@ -2,7 +2,7 @@
 
 import unittest
 
-from support import BUILD, CIRCULATION, TemporaryFolder, circulation_scene, run, scene
+from support import BUILD, CIRCULATION, SOURCE, TemporaryFolder, circulation_scene, run, scene
 
 EP = BUILD / "bin" / "ep_solver"
 
@@ -108,3 +108,63 @@ class BadInput(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+PREPROCESS = BUILD / "bin" / "preprocess"
+MECHANICS = BUILD / "bin" / "mechanics_fsi_solver"
+
+
+class PreprocessCommandLine(unittest.TestCase):
+    def test_printed_defaults_are_a_valid_scene(self):
+        with TemporaryFolder() as tmp:
+            r = run([PREPROCESS, "--print-defaults"], tmp)
+            self.assertEqual(r.returncode, 0)
+            self.assertIn("subsection Geometry", r.stdout)
+            self.assertIn("subsection Left heart", r.stdout)
+            check = run([PREPROCESS, "--check", scene(tmp, r.stdout)], tmp)
+            self.assertEqual(check.returncode, 0, check.stderr)
+
+    def test_missing_user_mesh_is_named(self):
+        with TemporaryFolder() as tmp:
+            path = scene(tmp, "subsection Scene\n  set Participants = preprocess:1\nend\n"
+                              "subsection Geometry\n  set Case = user meshes\n  subsection User meshes\n"
+                              "    set Solid mesh = nowhere/heart.msh\n  end\nend\n")
+            r = run([PREPROCESS, "--check", path], tmp)
+            self.assertEqual(r.returncode, 2)
+            self.assertIn("nowhere/heart.msh", r.stderr)
+            self.assertIn("does not exist", r.stderr)
+
+    def test_malformed_tag_map(self):
+        with TemporaryFolder() as tmp:
+            path = scene(tmp, "subsection Scene\n  set Participants = preprocess:1\nend\n"
+                              "subsection Geometry\n  subsection User meshes\n    set Tag map = 7-1\n  end\nend\n")
+            r = run([PREPROCESS, "--check", path], tmp)
+            self.assertEqual(r.returncode, 2)
+            self.assertIn("Tag map", r.stderr)
+
+
+class MechanicsCommandLine(unittest.TestCase):
+    def test_help_and_the_land_scenes_check(self):
+        with TemporaryFolder() as tmp:
+            r = run([MECHANICS, "--help"], tmp)
+            self.assertEqual(r.returncode, 0)
+            for name in ("mechanics_land_p1.prm", "mechanics_land_p2.prm", "mechanics_land_p3.prm"):
+                # Scenes name their files relative to the working directory, the repository's.
+                check = run([MECHANICS, "--check", SOURCE / "configs" / name], tmp, cwd=SOURCE)
+                self.assertEqual(check.returncode, 0, name + check.stderr)
+
+    def test_a_scene_without_a_case_folder_is_rejected(self):
+        with TemporaryFolder() as tmp:
+            path = scene(tmp, "subsection Scene\n  set Participants = mechanics:1\nend\n")
+            r = run([MECHANICS, "--check", path], tmp)
+            self.assertEqual(r.returncode, 2)
+            self.assertIn("Case/Folder", r.stderr)
+
+    def test_bad_pressure_entry(self):
+        with TemporaryFolder() as tmp:
+            path = scene(tmp, "subsection Scene\n  set Participants = mechanics:1\nend\n"
+                              "subsection Case\n  set Folder = cases/land_beam\nend\n"
+                              "subsection Mechanics\n  set Pressure boundaries = 51\nend\n")
+            r = run([MECHANICS, "--check", path], tmp)
+            self.assertEqual(r.returncode, 2)
+            self.assertIn("Pressure boundaries", r.stderr)

@@ -3,6 +3,7 @@ what a user sees when a participant fails."""
 
 import csv
 import json
+import math
 import os
 import signal
 import subprocess
@@ -92,6 +93,33 @@ class CaseFolder(unittest.TestCase):
             r = run([PYTHON, LAUNCHER, "run", ep], tmp)
             self.assertEqual(r.returncode, 2)
             self.assertIn("Case/Folder", r.stderr)
+
+
+class LandBeam(unittest.TestCase):
+    """Land et al. 2015 problem 1 at the CI size (h = 0.5 mm, P2): the tip deflection near the
+    benchmark's 4.14-4.20 mm, and Newton converging quadratically."""
+
+    def test_tip_deflection_and_quadratic_newton(self):
+        with TemporaryFolder() as tmp:
+            # The scene names its case files relative to the repository.
+            r = run([PYTHON, LAUNCHER, "run", SOURCE / "configs" / "mechanics_land_p1.prm"], tmp,
+                    timeout=600, cwd=SOURCE)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            out = tmp / "mechanics_land_p1"
+            summary = json.loads((out / "summary.json").read_text())
+            # Coarse P2 with the κ = 1e6 Pa penalty is slightly stiff: 4.089 mm here, 4.130 mm at
+            # h = 0.25 mm (docs/mechanics.md).
+            self.assertGreater(summary["tip_z_mm"], 4.0)
+            self.assertLess(summary["tip_z_mm"], 4.2)
+            self.assertTrue((out / "displacement_0000.pvtu").is_file())
+            log = (out / "logs" / "mechanics_fsi_solver.log").read_text()
+            line = next(l for l in log.splitlines() if "load 1:" in l)
+            residuals = [float(x) for x in line.split("|R|")[1].split(",")[0].split()]
+            floor = 1e-10 * max(residuals)
+            above = [x for x in residuals if x > floor]
+            a, b, c = above[-3:]
+            order = math.log(c / b) / math.log(b / a)
+            self.assertGreater(order, 1.7, f"Newton residuals {residuals}")
 
 
 class CirculationScene(unittest.TestCase):
