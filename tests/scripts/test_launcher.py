@@ -112,14 +112,36 @@ class LandBeam(unittest.TestCase):
             self.assertGreater(summary["tip_z_mm"], 4.0)
             self.assertLess(summary["tip_z_mm"], 4.2)
             self.assertTrue((out / "displacement_0000.pvtu").is_file())
-            log = (out / "logs" / "mechanics_fsi_solver.log").read_text()
+
+    def test_newton_converges_quadratically_on_the_inflated_ellipsoid(self):
+        """Land problem 2 on a coarse P1 mesh: in the last load step r_(k+1) / r_k^2 is the same
+        (within a factor 5) for the last two iterations above round-off (the asymptotic range;
+        the first iterations after a load increment are not yet in it)."""
+        with TemporaryFolder() as tmp:
+            case = tmp / "case"
+            builder = scene(tmp, "subsection Scene\n  set Name = build\n  set Participants = preprocess:1\nend\n"
+                                 f"subsection Geometry\n  set Case = land ellipsoid\n  set Case folder = {case}\n"
+                                 "  set Mesh size = 0.003\nend\n", "builder.prm")
+            inflate = scene(tmp, "subsection Scene\n  set Name = inflate\n  set Participants = mechanics:2\nend\n"
+                                 f"subsection Case\n  set Folder = {case}\n  set Preprocessing scene = {builder}\nend\n"
+                                 "subsection Mechanics\n  subsection Guccione\n    set c = 10000\n    set a_ff = 1\n"
+                                 "    set a_ss = 1\n    set a_nn = 1\n    set a_fs = 1\n    set a_fn = 1\n    set a_sn = 1\n"
+                                 "    set kappa = 1e6\n  end\n  set Clamped boundaries = 30\n"
+                                 "  set Pressure boundaries = 20:10000\n  set Load steps = 5\n"
+                                 "  set Output points = 0,0,-0.017\n  set Output point names = endo_apex\nend\n",
+                           "inflate.prm")
+            r = run([PYTHON, LAUNCHER, "run", inflate], tmp, timeout=600)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            summary = json.loads((tmp / "inflate" / "summary.json").read_text())
+            self.assertLess(summary["endo_apex_z_mm"], -20, "the pressure pushes the apex down")
+            log = (tmp / "inflate" / "logs" / "mechanics_fsi_solver.log").read_text()
             line = next(l for l in log.splitlines() if "load 1:" in l)
             residuals = [float(x) for x in line.split("|R|")[1].split(",")[0].split()]
-            floor = 1e-10 * max(residuals)
-            above = [x for x in residuals if x > floor]
-            a, b, c = above[-3:]
-            order = math.log(c / b) / math.log(b / a)
-            self.assertGreater(order, 1.7, f"Newton residuals {residuals}")
+            above = [x for x in residuals if x > 1e-9 * residuals[0]]
+            rates = [b / a ** 2 for a, b in zip(above[:-1], above[1:])][-2:]
+            self.assertEqual(len(rates), 2, f"Newton residuals {residuals}")
+            self.assertLess(max(rates) / min(rates), 5, f"Newton residuals {residuals}")
+            self.assertLess(residuals[-1], 1e-9 * residuals[0])
 
 
 class CirculationScene(unittest.TestCase):
