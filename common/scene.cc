@@ -2,6 +2,8 @@
 
 #include "errors.h"
 
+#include <deal.II/base/utilities.h>
+
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -306,6 +308,20 @@ namespace heart
       if (p.name == participant)
         return true;
     return false;
+  }
+
+  dealii::Point<3> parse_point(const std::string &text, const std::string &file, const std::string &key)
+  {
+    const auto parts = dealii::Utilities::split_string_list(text, ',');
+    try
+    {
+      if (parts.size() == 3)
+        return dealii::Point<3>(std::stod(parts[0]), std::stod(parts[1]), std::stod(parts[2]));
+    }
+    catch (const std::exception &)
+    {
+    }
+    throw InputError(file, key, text, "needs three comma-separated coordinates [m]");
   }
 
   OptionalDouble::OptionalDouble(double min, double max)

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <deal.II/base/point.h>
+
 #include <deal.II/base/parameter_handler.h>
 
 #include <string>
@@ -7,6 +9,9 @@
 
 namespace heart
 {
+  /// "x, y, z" [m] from a parameter; an InputError naming the file and the key otherwise.
+  dealii::Point<3> parse_point(const std::string &text, const std::string &file, const std::string &key);
+
   /// One entry of a scene's participant list: which program, on how many ranks.
   struct Participant
   {

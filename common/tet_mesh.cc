@@ -52,6 +52,35 @@ namespace heart
     }
   } // namespace
 
+  std::set<std::array<unsigned int, 3>> cell_faces(const TetMesh &mesh)
+  {
+    std::set<std::array<unsigned int, 3>> faces;
+    for (const auto &c : mesh.cells)
+      for (int skip = 0; skip < 4; ++skip)
+      {
+        std::array<unsigned int, 3> f;
+        for (int i = 0, k = 0; i < 4; ++i)
+          if (i != skip)
+            f[k++] = c[i];
+        faces.insert(sorted(f));
+      }
+    return faces;
+  }
+
+  std::unordered_map<std::size_t, unsigned int> read_gmsh_nodes(std::vector<Point3> &points)
+  {
+    std::vector<std::size_t> tags;
+    std::vector<double>      coords, parametric;
+    gmsh::model::mesh::getNodes(tags, coords, parametric);
+    std::unordered_map<std::size_t, unsigned int> index;
+    for (std::size_t i = 0; i < tags.size(); ++i)
+    {
+      index[tags[i]] = points.size();
+      points.push_back({coords[3 * i], coords[3 * i + 1], coords[3 * i + 2]});
+    }
+    return index;
+  }
+
   void TetMesh::scale(double factor)
   {
     for (Point3 &p : points)
@@ -164,18 +193,9 @@ namespace heart
       throw InputError(source + ": cell " + std::to_string(s.worst_cell) + " at " +
                        format_point(centroid(mesh, s.worst_cell)) + " is degenerate: mean-ratio quality " +
                        std::to_string(s.worst_quality) + " < " + std::to_string(required.min_quality));
-    std::set<std::array<unsigned int, 3>> cell_faces;
-    for (const auto &c : mesh.cells)
-      for (int skip = 0; skip < 4; ++skip)
-      {
-        std::array<unsigned int, 3> f;
-        for (int i = 0, k = 0; i < 4; ++i)
-          if (i != skip)
-            f[k++] = c[i];
-        cell_faces.insert(sorted(f));
-      }
+    const std::set<std::array<unsigned int, 3>> faces = cell_faces(mesh);
     for (std::size_t f = 0; f < mesh.faces.size(); ++f)
-      if (!cell_faces.count(sorted(mesh.faces[f])))
+      if (!faces.count(sorted(mesh.faces[f])))
         throw InputError(source + ": boundary triangle " + std::to_string(f) + " (tag " +
                          std::to_string(mesh.face_ids[f]) + ") is not a face of any cell");
   }
@@ -208,23 +228,14 @@ namespace heart
     }
     // A face belongs to the submesh only if it is a face of one of its cells, not merely if its
     // vertices are in it (a triangle can span three vertices of a thin region without being a face).
-    std::set<std::array<unsigned int, 3>> cell_faces;
-    for (const auto &c : out.cells)
-      for (int skip = 0; skip < 4; ++skip)
-      {
-        std::array<unsigned int, 3> f;
-        for (int i = 0, k = 0; i < 4; ++i)
-          if (i != skip)
-            f[k++] = c[i];
-        cell_faces.insert(sorted(f));
-      }
+    const std::set<std::array<unsigned int, 3>> faces = cell_faces(out);
     for (std::size_t f = 0; f < mesh.faces.size(); ++f)
     {
       std::array<unsigned int, 3> face;
       bool                        inside = true;
       for (int i = 0; i < 3; ++i)
         inside = inside && (face[i] = local[mesh.faces[f][i]]) != none;
-      if (inside && cell_faces.count(sorted(face)))
+      if (inside && faces.count(sorted(face)))
       {
         out.faces.push_back(face);
         out.face_ids.push_back(mesh.face_ids[f]);
@@ -394,15 +405,7 @@ namespace heart
       try
       {
         gmsh::open(file);
-        std::vector<std::size_t> node_tags;
-        std::vector<double>      coords, parametric;
-        gmsh::model::mesh::getNodes(node_tags, coords, parametric);
-        std::unordered_map<std::size_t, unsigned int> index;
-        for (std::size_t i = 0; i < node_tags.size(); ++i)
-        {
-          index[node_tags[i]] = i;
-          mesh.points.push_back({coords[3 * i], coords[3 * i + 1], coords[3 * i + 2]});
-        }
+        const auto index = read_gmsh_nodes(mesh.points);
         gmsh::vectorpair groups;
         gmsh::model::getPhysicalGroups(groups);
         for (const auto &[dim, group] : groups)

@@ -3,6 +3,8 @@
 #include <array>
 #include <functional>
 #include <map>
+#include <set>
+#include <unordered_map>
 #include <string>
 #include <vector>
 
@@ -56,6 +58,9 @@ namespace heart
   /// degenerate cell (with its index, position and quality), or a face that is not a cell face.
   void validate(const TetMesh &mesh, const std::string &source, const MeshRequirements &required);
 
+  /// Every face of every cell, each as its sorted vertex triple.
+  std::set<std::array<unsigned int, 3>> cell_faces(const TetMesh &mesh);
+
   /// The cells whose material passes the filter, with their own vertex numbering, and the faces
   /// that lie on them. `global_vertex` (if given) receives the parent index of every vertex.
   TetMesh submesh(const TetMesh &mesh, const std::function<bool(unsigned int)> &keep_material,
@@ -79,6 +84,9 @@ namespace heart
   /// VTK XML unstructured grid (ASCII) with cell data "material" and the point fields.
   void write_vtu(const TetMesh &mesh, const std::string &file,
                  const std::vector<PointField> &fields = {});
+
+  /// The nodes of the current gmsh model, appended to `points`; returns gmsh's node tag -> index.
+  std::unordered_map<std::size_t, unsigned int> read_gmsh_nodes(std::vector<Point3> &points);
 
   /// Reads a user mesh: gmsh .msh (any version gmsh reads, physical groups as tags) or VTK .vtu
   /// (ASCII or inline base64; cell data `tag_array` as tags, triangles as boundary faces).

@@ -28,14 +28,6 @@ namespace heart::ep
 {
   namespace
   {
-    Point<3> parse_point(const std::string &text, const std::string &file, const std::string &key)
-    {
-      const auto parts = dealii::Utilities::split_string_list(text, ',');
-      if (parts.size() != 3)
-        throw InputError(file, key, text, "needs three comma-separated coordinates [m]");
-      return Point<3>(std::stod(parts[0]), std::stod(parts[1]), std::stod(parts[2]));
-    }
-
     Tensor<1, 3> unit(const Point<3> &p, const std::string &file, const std::string &key)
     {
       Tensor<1, 3> t = p;

@@ -33,13 +33,6 @@ namespace heart::mechanics
       return out;
     }
 
-    Point<3> point(const std::string &text, const std::string &file, const std::string &key)
-    {
-      const auto parts = dealii::Utilities::split_string_list(text, ',');
-      if (parts.size() != 3)
-        throw InputError(file, key, text, "needs three comma-separated coordinates [m]");
-      return Point<3>(std::stod(parts[0]), std::stod(parts[1]), std::stod(parts[2]));
-    }
   } // namespace
 
   class MechanicsFsiSolver : public Program
@@ -125,7 +118,7 @@ namespace heart::mechanics
                                                                      : BlockLinearSolver::Method::amg;
       points.clear();
       for (const std::string &item : dealii::Utilities::split_string_list(prm.get("Output points"), ';'))
-        points.push_back(point(item, f, "Mechanics/Output points"));
+        points.push_back(parse_point(item, f, "Mechanics/Output points"));
       names = dealii::Utilities::split_string_list(prm.get("Output point names"), ',');
       if (names.size() != points.size())
         throw InputError(f, "Mechanics/Output point names", prm.get("Output point names"),

@@ -145,16 +145,8 @@ namespace heart
     gmsh::option::setNumber("Mesh.Optimize", 1);
     gmsh::model::mesh::generate(3);
 
-    TetMesh                  mesh;
-    std::vector<std::size_t> node_tags;
-    std::vector<double>      coords, parametric;
-    gmsh::model::mesh::getNodes(node_tags, coords, parametric);
-    std::unordered_map<std::size_t, unsigned int> index;
-    for (std::size_t i = 0; i < node_tags.size(); ++i)
-    {
-      index[node_tags[i]] = i;
-      mesh.points.push_back({coords[3 * i], coords[3 * i + 1], coords[3 * i + 2]});
-    }
+    TetMesh    mesh;
+    const auto index = read_gmsh_nodes(mesh.points);
     for (const auto &[volume, material] : volumes)
     {
       std::vector<std::size_t> elements, nodes;
