@@ -80,6 +80,11 @@ namespace heart::mechanics
                         "GAMG with the rigid-body modes, reused within a load step (large meshes).");
       prm.declare_entry("Output points", "", Anything(), "Reference points [m] separated by ';'.");
       prm.declare_entry("Output point names", "", Anything(), "One name per point, ','-separated.");
+      prm.declare_entry("Cavity boundary", "", Anything(),
+                        "Boundary id of an endocardium whose cavity volume is reported (empty: none).");
+      prm.declare_entry("Cavity origin", "0,0,0", Anything(),
+                        "A point of the cavity's (clamped, planar) base plane [m]: the open rim then "
+                        "adds nothing to the boundary integral.");
       prm.declare_entry("Land ellipsoid midline", "false", Bool(),
                         "Write the deformed endo- and epicardial midlines of Land problems 2-3.");
     }
@@ -124,6 +129,8 @@ namespace heart::mechanics
         throw InputError(f, "Mechanics/Output point names", prm.get("Output point names"),
                          "needs one name per output point (" + std::to_string(points.size()) + ")");
       midline = prm.get_bool("Land ellipsoid midline");
+      cavity  = prm.get("Cavity boundary").empty() ? -1 : int(ids(prm.get("Cavity boundary"), f, "Mechanics/Cavity boundary")[0]);
+      origin  = parse_point(prm.get("Cavity origin"), f, "Mechanics/Cavity origin");
     }
 
     void run(RunContext &context) override;
@@ -141,6 +148,8 @@ namespace heart::mechanics
     std::vector<Point<3>>    points;
     std::vector<std::string> names;
     bool                     midline = false;
+    int                      cavity  = -1; ///< boundary id, or -1
+    Point<3>                 origin;
   };
 
   void MechanicsFsiSolver::load_case(SolidMechanics &solid) const
@@ -204,7 +213,9 @@ namespace heart::mechanics
     solid.track(tracked);
     context.logger.info(std::to_string(solid.n_vertices()) + " vertices, " + std::to_string(solid.n_dofs()) + " P" +
                         std::to_string(p.degree) + " DoFs, " + std::to_string(p.load_steps) + " load steps");
+    const double volume_before = cavity >= 0 ? solid.cavity_volume(cavity, origin) : 0;
     const auto records = solid.ramp([&](const std::string &line) { context.logger.info(line); });
+    const double volume_after = cavity >= 0 ? solid.cavity_volume(cavity, origin) : 0;
     const std::vector<Point<3>> moved = solid.deformed();
     solid.write(context.output_dir, "displacement");
     if (midline)
@@ -231,6 +242,11 @@ namespace heart::mechanics
     s.add("newton_iterations", double(newton));
     s.add("gmres_iterations_per_newton", newton ? double(linear) / newton : 0.0);
     s.add("kappa_Pa", p.guccione.kappa);
+    if (cavity >= 0)
+    {
+      s.add("cavity_volume_reference_mL", 1e6 * volume_before);
+      s.add("cavity_volume_final_mL", 1e6 * volume_after);
+    }
     s.merge_into(context.summary_file());
   }
 } // namespace heart::mechanics

@@ -369,6 +369,42 @@ namespace heart::mechanics
     return out;
   }
 
+  double SolidMechanics::cavity_volume(unsigned int id, const Point<3> &origin) const
+  {
+    double six_volume = 0;
+    for (const auto &cell : dofs.active_cell_iterators())
+    {
+      if (!cell->is_locally_owned())
+        continue;
+      for (const unsigned int f : cell->face_indices())
+      {
+        if (!cell->face(f)->at_boundary() || cell->face(f)->boundary_id() != id)
+          continue;
+        // The face's vertices, deformed, then the cell's fourth vertex, which orients the face.
+        Point<3>     x[4];
+        unsigned int k = 0;
+        for (unsigned int v = 0; v < 4; ++v)
+        {
+          Point<3> p = cell->vertex(v);
+          for (unsigned int c = 0; c < 3; ++c)
+            p[c] += ghosted(cell->vertex_dof_index(v, c));
+          bool on_face = false;
+          for (unsigned int w = 0; w < 3; ++w)
+            on_face = on_face || cell->face(f)->vertex_index(w) == cell->vertex_index(v);
+          if (on_face)
+            x[k++] = p;
+          else
+            x[3] = p;
+        }
+        const Tensor<1, 3> a = x[0] - origin, b = x[1] - origin, c = x[2] - origin;
+        // The cavity's outward normal points into the wall, towards the fourth vertex.
+        const double towards_wall = (x[1] - x[0]) * dealii::cross_product_3d(x[2] - x[0], x[3] - x[0]);
+        six_volume += (towards_wall > 0 ? 1 : -1) * (a * dealii::cross_product_3d(b, c));
+      }
+    }
+    return dealii::Utilities::MPI::sum(six_volume, comm) / 6;
+  }
+
   std::string SolidMechanics::write(const std::string &dir, const std::string &name) const
   {
     Timers::Scope    scope(timers.section("output"));

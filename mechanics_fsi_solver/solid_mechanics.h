@@ -75,6 +75,11 @@ namespace heart::mechanics
     void track(const std::vector<Point<3>> &points);
     /// Deformed positions x + d(x) of the tracked points (on every rank).
     std::vector<Point<3>> deformed() const;
+    /// Volume enclosed by the boundary `id` (an endocardium) in the current configuration, by
+    /// the boundary integral (1/3) ∮ (x - origin)·n over the deformed faces (their vertices),
+    /// summed over the locally owned cells. The open rim (the base) contributes nothing when it
+    /// lies in a plane through `origin`: exact for a clamped planar base.
+    double cavity_volume(unsigned int id, const Point<3> &origin) const;
     /// ParaView output: displacement on the reference mesh, <dir>/<name>.pvtu.
     std::string write(const std::string &dir, const std::string &name) const;
 

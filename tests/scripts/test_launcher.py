@@ -128,12 +128,18 @@ class LandBeam(unittest.TestCase):
                                  "    set a_ss = 1\n    set a_nn = 1\n    set a_fs = 1\n    set a_fn = 1\n    set a_sn = 1\n"
                                  "    set kappa = 1e6\n  end\n  set Clamped boundaries = 30\n"
                                  "  set Pressure boundaries = 20:10000\n  set Load steps = 5\n"
-                                 "  set Output points = 0,0,-0.017\n  set Output point names = endo_apex\nend\n",
+                                 "  set Output points = 0,0,-0.017\n  set Output point names = endo_apex\n"
+                                 "  set Cavity boundary = 20\n  set Cavity origin = 0,0,0.005\nend\n",
                            "inflate.prm")
             r = run([PYTHON, LAUNCHER, "run", inflate], tmp, timeout=600)
             self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
             summary = json.loads((tmp / "inflate" / "summary.json").read_text())
             self.assertLess(summary["endo_apex_z_mm"], -20, "the pressure pushes the apex down")
+            # The distributed boundary integral in the reference state equals the case folder's
+            # (serial, fan-closed) cavity volume, and inflation enlarges it.
+            case_volume = json.loads((case / "summary.json").read_text())["cavity_volume_mL"]
+            self.assertAlmostEqual(summary["cavity_volume_reference_mL"], case_volume, places=9)
+            self.assertGreater(summary["cavity_volume_final_mL"], 1.5 * case_volume)
             log = (tmp / "inflate" / "logs" / "mechanics_fsi_solver.log").read_text()
             line = next(l for l in log.splitlines() if "load 1:" in l)
             residuals = [float(x) for x in line.split("|R|")[1].split(",")[0].split()]
