@@ -68,6 +68,13 @@ namespace heart::mechanics
                         "Boundary ids with d = 0 (default: the vein and aortic sections).");
       prm.declare_entry("Pressure boundaries", "", Anything(),
                         "Follower pressures at full load, 'id:pressure [Pa]' separated by ','.");
+      prm.declare_entry("Chamber pressures", "", Anything(),
+                        "Pressures on the Σ faces of solid subdomains at full load, 'material id:pressure "
+                        "[Pa]' separated by ',' (the paper's p0: LA 1:..., e.g. '2:1300, 4:1500, 1:1500, 3:10666').");
+      prm.declare_entry("Robin boundaries", "", Anything(),
+                        "Boundary ids with the epicardial springs (the paper: 1, the epicardium).");
+      prm.declare_entry("Robin normal stiffness", "2e5", Double(0), "K_perp [Pa/m] (paper table)");
+      prm.declare_entry("Robin tangential stiffness", "2e4", Double(0), "K_par [Pa/m] (paper table)");
       prm.declare_entry("Active tension", "0", Double(-1e7, 1e7), "Uniform T_act in the LV at full load [Pa].");
       prm.declare_entry("Active stress form", "paper", Selection("paper|land"),
                         "paper: P = T F f0⊗f0/sqrt(I4f). land: S = T f0⊗f0 (Land 2015 problem 3).");
@@ -82,6 +89,8 @@ namespace heart::mechanics
       prm.declare_entry("Output point names", "", Anything(), "One name per point, ','-separated.");
       prm.declare_entry("Cavity boundary", "", Anything(),
                         "Boundary id of an endocardium whose cavity volume is reported (empty: none).");
+      prm.declare_entry("Cavity subdomain", "0", Integer(0, 255),
+                        "Only the cavity faces of cells of this material id (0: all), e.g. 1 for the LV.");
       prm.declare_entry("Cavity origin", "0,0,0", Anything(),
                         "A point of the cavity's (clamped, planar) base plane [m]: the open rim then "
                         "adds nothing to the boundary integral.");
@@ -113,6 +122,18 @@ namespace heart::mechanics
           throw InputError(f, "Mechanics/Pressure boundaries", item, "each entry reads 'id:pressure'");
         p.pressure[ids(parts[0], f, "Mechanics/Pressure boundaries")[0]] = std::stod(parts[1]);
       }
+      p.chamber_pressure.clear();
+      for (const std::string &item : dealii::Utilities::split_string_list(prm.get("Chamber pressures"), ','))
+      {
+        const auto parts = dealii::Utilities::split_string_list(item, ':');
+        if (parts.size() != 2)
+          throw InputError(f, "Mechanics/Chamber pressures", item, "each entry reads 'material id:pressure'");
+        p.chamber_pressure[ids(parts[0], f, "Mechanics/Chamber pressures")[0]] = std::stod(parts[1]);
+      }
+      p.robin            = prm.get("Robin boundaries").empty() ? std::vector<unsigned int>()
+                                                               : ids(prm.get("Robin boundaries"), f, "Mechanics/Robin boundaries");
+      p.robin_normal     = prm.get_double("Robin normal stiffness");
+      p.robin_tangential = prm.get_double("Robin tangential stiffness");
       p.active_tension        = prm.get_double("Active tension");
       p.normalised_active     = prm.get("Active stress form") == "paper";
       p.load_steps            = prm.get_integer("Load steps");
@@ -131,6 +152,7 @@ namespace heart::mechanics
       midline = prm.get_bool("Land ellipsoid midline");
       cavity  = prm.get("Cavity boundary").empty() ? -1 : int(ids(prm.get("Cavity boundary"), f, "Mechanics/Cavity boundary")[0]);
       origin  = parse_point(prm.get("Cavity origin"), f, "Mechanics/Cavity origin");
+      cavity_subdomain = prm.get_integer("Cavity subdomain");
     }
 
     void run(RunContext &context) override;
@@ -149,6 +171,7 @@ namespace heart::mechanics
     std::vector<std::string> names;
     bool                     midline = false;
     int                      cavity  = -1; ///< boundary id, or -1
+    unsigned int             cavity_subdomain = 0;
     Point<3>                 origin;
   };
 
@@ -213,9 +236,9 @@ namespace heart::mechanics
     solid.track(tracked);
     context.logger.info(std::to_string(solid.n_vertices()) + " vertices, " + std::to_string(solid.n_dofs()) + " P" +
                         std::to_string(p.degree) + " DoFs, " + std::to_string(p.load_steps) + " load steps");
-    const double volume_before = cavity >= 0 ? solid.cavity_volume(cavity, origin) : 0;
+    const double volume_before = cavity >= 0 ? solid.cavity_volume(cavity, origin, cavity_subdomain) : 0;
     const auto records = solid.ramp([&](const std::string &line) { context.logger.info(line); });
-    const double volume_after = cavity >= 0 ? solid.cavity_volume(cavity, origin) : 0;
+    const double volume_after = cavity >= 0 ? solid.cavity_volume(cavity, origin, cavity_subdomain) : 0;
     const std::vector<Point<3>> moved = solid.deformed();
     solid.write(context.output_dir, "displacement");
     if (midline)

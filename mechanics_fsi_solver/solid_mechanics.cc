@@ -9,6 +9,7 @@
 #include <deal.II/lac/sparsity_tools.h>
 #include <deal.II/numerics/data_out.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -73,13 +74,14 @@ namespace heart::mechanics
     linear = std::make_unique<BlockLinearSolver>(comm, owned, pattern, nodes, parameters.linear_solver);
 
     const std::set<dealii::types::boundary_id> clamped(parameters.clamped.begin(), parameters.clamped.end());
-    const dealii::IndexSet fixed_dofs = dealii::DoFTools::extract_boundary_dofs(dofs, dealii::ComponentMask(), clamped);
-    for (const auto dof : fixed_dofs)
-      if (owned.is_element(dof))
-        fixed.push_back(PetscInt(dof));
-    if (dealii::Utilities::MPI::sum(fixed.size(), comm) == 0)
-      throw InputError("Mechanics/Clamped boundaries: no face of the mesh carries these ids; the solid "
-                       "would float (rigid-body motion)");
+    // (An empty id set would mean every boundary to deal.II.)
+    if (!clamped.empty())
+      for (const auto dof : dealii::DoFTools::extract_boundary_dofs(dofs, dealii::ComponentMask(), clamped))
+        if (owned.is_element(dof))
+          fixed.push_back(PetscInt(dof));
+    if (dealii::Utilities::MPI::sum(fixed.size(), comm) == 0 && parameters.robin.empty())
+      throw InputError("Mechanics/Clamped boundaries: no face of the mesh carries these ids, and there are no "
+                       "Robin springs: the solid would float (rigid-body motion)");
 
     displacement.reinit(owned, comm);
     residual.reinit(owned, comm);
@@ -203,6 +205,38 @@ namespace heart::mechanics
     }
   }
 
+  void SolidMechanics::assemble_robin(dealii::FEFaceValues<3> &values, bool with_tangent, dealii::FullMatrix<double> &K,
+                                      dealii::Vector<double> &R)
+  {
+    const dealii::FEValuesExtractors::Vector d(0);
+    const unsigned int                       n = fe.n_dofs_per_cell();
+    std::vector<Tensor<1, 3>>                u(values.n_quadrature_points);
+    values[d].get_function_values(ghosted, u);
+    for (unsigned int q = 0; q < values.n_quadrature_points; ++q)
+    {
+      const Tensor<1, 3> &N = values.normal_vector(q);
+      // The spring tensor K_∥ I + (K_⊥ - K_∥) N⊗N, symmetric and constant: R = ∫ (K u)·φ.
+      auto spring = [&](unsigned int a, unsigned int b) {
+        return (a == b ? parameters.robin_tangential : 0.0) + (parameters.robin_normal - parameters.robin_tangential) * N[a] * N[b];
+      };
+      for (unsigned int i = 0; i < n; ++i)
+      {
+        const unsigned int ci  = fe.system_to_component_index(i).first;
+        const double       phi = values.shape_value_component(i, q, ci) * values.JxW(q);
+        if (phi == 0)
+          continue;
+        for (unsigned int b = 0; b < 3; ++b)
+          R(i) += spring(ci, b) * u[q][b] * phi;
+        if (with_tangent)
+          for (unsigned int j = 0; j < n; ++j)
+          {
+            const unsigned int cj = fe.system_to_component_index(j).first;
+            K(i, j) += spring(ci, cj) * values.shape_value_component(j, q, cj) * phi;
+          }
+      }
+    }
+  }
+
   double SolidMechanics::assemble(double load, bool with_tangent)
   {
     Timers::Scope scope(timers.section(with_tangent ? "assembly (residual + tangent)" : "assembly (residual)"));
@@ -234,12 +268,21 @@ namespace heart::mechanics
       for (const unsigned int f : cell->face_indices())
         if (cell->face(f)->at_boundary())
         {
-          const auto it = parameters.pressure.find(cell->face(f)->boundary_id());
-          if (it == parameters.pressure.end())
+          const auto id = cell->face(f)->boundary_id();
+          const auto it = parameters.pressure.find(id);
+          const auto chamber = parameters.chamber_pressure.find(cell->material_id());
+          double     p = it != parameters.pressure.end() ? it->second : 0.0;
+          if (id == tags::sigma && chamber != parameters.chamber_pressure.end())
+            p += chamber->second;
+          const bool spring = std::find(parameters.robin.begin(), parameters.robin.end(), id) != parameters.robin.end();
+          if (p == 0 && !spring)
             continue;
           face_values.reinit(cell, f);
           gradients.resize(face_quadrature.size());
-          assemble_pressure(face_values, load * it->second, with_tangent, K, R);
+          if (p != 0)
+            assemble_pressure(face_values, load * p, with_tangent, K, R);
+          if (spring)
+            assemble_robin(face_values, with_tangent, K, R);
         }
       cell->get_dof_indices(indices);
       residual.add(indices, R);
@@ -369,12 +412,12 @@ namespace heart::mechanics
     return out;
   }
 
-  double SolidMechanics::cavity_volume(unsigned int id, const Point<3> &origin) const
+  double SolidMechanics::cavity_volume(unsigned int id, const Point<3> &origin, unsigned int subdomain) const
   {
     double six_volume = 0;
     for (const auto &cell : dofs.active_cell_iterators())
     {
-      if (!cell->is_locally_owned())
+      if (!cell->is_locally_owned() || (subdomain != 0 && cell->material_id() != subdomain))
         continue;
       for (const unsigned int f : cell->face_indices())
       {

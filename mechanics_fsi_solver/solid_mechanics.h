@@ -32,6 +32,11 @@ namespace heart::mechanics
     double aorta_mu = 5.25e5, aorta_kappa = 1e6; ///< neo-Hookean of the aorta [Pa]
     std::vector<unsigned int>        clamped;   ///< boundary ids with d = 0
     std::map<unsigned int, double>   pressure;  ///< boundary id -> follower pressure [Pa] at full load
+    /// Pressure on the Σ faces of each solid subdomain (material id -> [Pa] at full load): the
+    /// chamber pressures p0^LA, p0^ring, p0^LV, p0^AA of the paper's diastolic ramp.
+    std::map<unsigned int, double>   chamber_pressure;
+    std::vector<unsigned int>        robin;      ///< boundary ids with the elastic Robin condition
+    double robin_normal = 2e5, robin_tangential = 2e4; ///< K_⊥, K_∥ [Pa/m] (paper table)
     double       active_tension   = 0;          ///< uniform T_act [Pa] at full load
     bool         normalised_active = true;      ///< paper's T F f0⊗f0/sqrt(I4f), else Land's T f0⊗f0
     unsigned int load_steps       = 10;
@@ -79,7 +84,9 @@ namespace heart::mechanics
     /// the boundary integral (1/3) ∮ (x - origin)·n over the deformed faces (their vertices),
     /// summed over the locally owned cells. The open rim (the base) contributes nothing when it
     /// lies in a plane through `origin`: exact for a clamped planar base.
-    double cavity_volume(unsigned int id, const Point<3> &origin) const;
+    /// `subdomain` (a material id, or 0 for all) keeps the faces of that wall only, e.g. the LV's
+    /// part of Σ in the left heart, whose rim is the planar LV-ring junction.
+    double cavity_volume(unsigned int id, const Point<3> &origin, unsigned int subdomain = 0) const;
     /// ParaView output: displacement on the reference mesh, <dir>/<name>.pvtu.
     std::string write(const std::string &dir, const std::string &name) const;
 
@@ -93,6 +100,10 @@ namespace heart::mechanics
                          double load, bool with_tangent, dealii::FullMatrix<double> &K, dealii::Vector<double> &R);
     void   assemble_pressure(dealii::FEFaceValues<3> &values, double p, bool with_tangent,
                              dealii::FullMatrix<double> &K, dealii::Vector<double> &R);
+    /// The epicardial springs of the paper: P N = -(N⊗N) K_⊥ d - (I - N⊗N) K_∥ d (quasi-static:
+    /// the damping terms vanish), on the reference normal N.
+    void   assemble_robin(dealii::FEFaceValues<3> &values, bool with_tangent, dealii::FullMatrix<double> &K,
+                          dealii::Vector<double> &R);
     /// Newton at a fixed load; false (and d restored) if it does not converge.
     bool newton(double load, NewtonRecord &record);
 

@@ -113,6 +113,26 @@ class LandBeam(unittest.TestCase):
             self.assertLess(summary["tip_z_mm"], 4.2)
             self.assertTrue((out / "displacement_0000.pvtu").is_file())
 
+    def test_robin_springs_carry_the_pressure(self):
+        """No clamp: a nearly rigid beam pushed by 4 Pa on its 10 mm² bottom face, held by the
+        epicardial springs on its top (K_perp, 10 mm²), sides and end (K_par, 21 mm²) moves by
+        p A / (K_perp A_top + K_par A_tangential) = 1.6529e-5 m."""
+        with TemporaryFolder() as tmp:
+            springs = scene(tmp, "subsection Scene\n  set Name = robin\n  set Participants = mechanics:2\nend\n"
+                                 "subsection Case\n  set Folder = cases/land_beam\n"
+                                 "  set Preprocessing scene = configs/preprocess_land_beam.prm\nend\n"
+                                 "subsection Mechanics\n  subsection Guccione\n    set c = 2e7\n    set a_ff = 1\n"
+                                 "    set a_ss = 1\n    set a_nn = 1\n    set a_fs = 1\n    set a_fn = 1\n    set a_sn = 1\n"
+                                 "    set kappa = 1e8\n  end\n  set Clamped boundaries =\n  set Robin boundaries = 1\n"
+                                 "  set Pressure boundaries = 51:4\n  set Load steps = 1\n"
+                                 "  set Output points = 0.005,0.0005,0.0005\n  set Output point names = middle\nend\n",
+                            "robin.prm")
+            r = run([PYTHON, LAUNCHER, "run", springs], tmp, timeout=600, cwd=SOURCE)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            summary = json.loads((tmp / "robin" / "summary.json").read_text())
+            expected = 4 * 10 / (2e5 * 10 + 2e4 * 21)
+            self.assertAlmostEqual(1e-3 * summary["middle_z_mm"] - 0.0005, expected, delta=0.005 * expected)
+
     def test_newton_converges_quadratically_on_the_inflated_ellipsoid(self):
         """Land problem 2 on a coarse P1 mesh: in the last load step r_(k+1) / r_k^2 is the same
         (within a factor 5) for the last two iterations above round-off (the asymptotic range;
