@@ -85,7 +85,8 @@ namespace heart::mechanics
       prm.declare_entry("Linear solver", "direct", Selection("direct|amg"),
                         "direct: MUMPS LU, refactored every Newton iteration (benchmark sizes). amg: GMRES + "
                         "GAMG with the rigid-body modes, reused within a load step (large meshes).");
-      prm.declare_entry("Output points", "", Anything(), "Reference points [m] separated by ';'.");
+      prm.declare_entry("Output points", "", Anything(),
+                        "Reference points [m] separated by ';' (in the unloaded configuration when unloading).");
       prm.declare_entry("Output point names", "", Anything(), "One name per point, ','-separated.");
       prm.declare_entry("Cavity boundary", "", Anything(),
                         "Boundary id of an endocardium whose cavity volume is reported (empty: none).");
@@ -94,6 +95,11 @@ namespace heart::mechanics
       prm.declare_entry("Cavity origin", "0,0,0", Anything(),
                         "A point of the cavity's (clamped, planar) base plane [m]: the open rim then "
                         "adds nothing to the boundary integral.");
+      prm.declare_entry("Unloading iterations", "0", Integer(0, 100),
+                        "0: the case mesh is the stress-free reference. N > 0: find the stress-free "
+                        "configuration that the full load inflates into the case mesh, by at most N "
+                        "backward-displacement iterations (reference paper sec. 2.4.1).");
+      prm.declare_entry("Unloading tolerance", "1e-5", Double(0), "Largest vertex mismatch [m].");
       prm.declare_entry("Land ellipsoid midline", "false", Bool(),
                         "Write the deformed endo- and epicardial midlines of Land problems 2-3.");
     }
@@ -150,6 +156,8 @@ namespace heart::mechanics
         throw InputError(f, "Mechanics/Output point names", prm.get("Output point names"),
                          "needs one name per output point (" + std::to_string(points.size()) + ")");
       midline = prm.get_bool("Land ellipsoid midline");
+      unloading_iterations = prm.get_integer("Unloading iterations");
+      unloading_tolerance  = prm.get_double("Unloading tolerance");
       cavity  = prm.get("Cavity boundary").empty() ? -1 : int(ids(prm.get("Cavity boundary"), f, "Mechanics/Cavity boundary")[0]);
       origin  = parse_point(prm.get("Cavity origin"), f, "Mechanics/Cavity origin");
       cavity_subdomain = prm.get_integer("Cavity subdomain");
@@ -159,7 +167,10 @@ namespace heart::mechanics
 
   private:
     /// The case's solid mesh and its fields (fibres; c_buf where the case has a ring).
-    void load_case(SolidMechanics &solid) const;
+    void load_case(SolidMechanics &solid, const std::vector<Point3> *reference = nullptr) const;
+    /// Backward-displacement unloading (Sellier 2011; Regazzoni et al. 2022): X_(k+1) = x - d(X_k),
+    /// until the loaded state of X_k matches the case mesh x. Returns the stress-free vertices.
+    std::vector<Point3> unload(RunContext &context, Summary &summary) const;
     /// Land et al. 2015's midline points: endocardium then epicardium, apex to base.
     static std::vector<Point<3>> land_midline();
     void write_midline(const RunContext &context, const std::vector<Point<3>> &line,
@@ -172,13 +183,17 @@ namespace heart::mechanics
     bool                     midline = false;
     int                      cavity  = -1; ///< boundary id, or -1
     unsigned int             cavity_subdomain = 0;
+    unsigned int             unloading_iterations = 0;
+    double                   unloading_tolerance  = 1e-5;
     Point<3>                 origin;
   };
 
-  void MechanicsFsiSolver::load_case(SolidMechanics &solid) const
+  void MechanicsFsiSolver::load_case(SolidMechanics &solid, const std::vector<Point3> *reference) const
   {
     const std::string file = folder + "/solid.msh", fields = folder + "/solid_fields.h5";
-    const TetMesh     mesh = read_mesh(file, {});
+    TetMesh           mesh = read_mesh(file, {});
+    if (reference)
+      mesh.points = *reference;
     std::array<PointField, 3> frame{{read_field(fields, "f0", mesh.points.size()), read_field(fields, "s0", mesh.points.size()),
                                      read_field(fields, "n0", mesh.points.size())}};
     PointField c_buf;
@@ -225,10 +240,44 @@ namespace heart::mechanics
           << moved[k][1] << "," << moved[k][2] << "\n";
   }
 
+  std::vector<Point3> MechanicsFsiSolver::unload(RunContext &context, Summary &summary) const
+  {
+    const std::vector<Point3> target = read_mesh(folder + "/solid.msh", {}).points;
+    std::vector<Point3>       reference = target;
+    double                    mismatch  = 0;
+    for (unsigned int k = 1; k <= unloading_iterations; ++k)
+    {
+      SolidMechanics solid(context.comm, p, context.timers);
+      load_case(solid, &reference);
+      solid.setup();
+      solid.ramp([](const std::string &) {});
+      const std::vector<double> d = solid.vertex_displacements();
+      mismatch = 0;
+      for (std::size_t v = 0; v < target.size(); ++v)
+        for (unsigned int c = 0; c < 3; ++c)
+          mismatch = std::max(mismatch, std::abs(reference[v][c] + d[3 * v + c] - target[v][c]));
+      context.logger.info("unloading iteration " + std::to_string(k) + ": the loaded state is off the case mesh by " +
+                          std::to_string(1e3 * mismatch) + " mm");
+      summary.add("unloading_iterations", double(k));
+      summary.add("unloading_mismatch_mm", 1e3 * mismatch);
+      // The verified reference is returned: loading it again gives this mismatch.
+      if (mismatch <= unloading_tolerance)
+        return reference;
+      for (std::size_t v = 0; v < target.size(); ++v)
+        for (unsigned int c = 0; c < 3; ++c)
+          reference[v][c] = target[v][c] - d[3 * v + c];
+    }
+    throw RunError("mechanics: unloading did not reach " + std::to_string(1e3 * unloading_tolerance) + " mm in " +
+                   std::to_string(unloading_iterations) + " iterations (last mismatch " + std::to_string(1e3 * mismatch) +
+                   " mm)");
+  }
+
   void MechanicsFsiSolver::run(RunContext &context)
   {
+    Summary                   unloading;
+    const std::vector<Point3> reference = unloading_iterations > 0 ? unload(context, unloading) : std::vector<Point3>();
     SolidMechanics solid(context.comm, p, context.timers);
-    load_case(solid);
+    load_case(solid, unloading_iterations > 0 ? &reference : nullptr);
     solid.setup();
     std::vector<Point<3>> tracked = points;
     const std::vector<Point<3>> line = midline ? land_midline() : std::vector<Point<3>>();
@@ -239,6 +288,18 @@ namespace heart::mechanics
     const double volume_before = cavity >= 0 ? solid.cavity_volume(cavity, origin, cavity_subdomain) : 0;
     const auto records = solid.ramp([&](const std::string &line) { context.logger.info(line); });
     const double volume_after = cavity >= 0 ? solid.cavity_volume(cavity, origin, cavity_subdomain) : 0;
+    if (unloading_iterations > 0)
+    {
+      // Reloading the unloaded configuration must give back the case mesh.
+      const std::vector<Point3> target = read_mesh(folder + "/solid.msh", {}).points;
+      const std::vector<double> d      = solid.vertex_displacements();
+      double                    off    = 0;
+      for (std::size_t v = 0; v < target.size(); ++v)
+        for (unsigned int c = 0; c < 3; ++c)
+          off = std::max(off, std::abs(reference[v][c] + d[3 * v + c] - target[v][c]));
+      unloading.add("reload_mismatch_mm", 1e3 * off);
+      context.logger.info("reloaded the unloaded configuration: off the case mesh by " + std::to_string(1e3 * off) + " mm");
+    }
     const std::vector<Point<3>> moved = solid.deformed();
     solid.write(context.output_dir, "displacement");
     if (midline)
@@ -253,7 +314,7 @@ namespace heart::mechanics
     }
     if (!context.logger.is_root())
       return;
-    Summary s;
+    Summary &s = unloading;
     s.add("scene", context.scene.name);
     for (std::size_t k = 0; k < points.size(); ++k)
       for (unsigned int c = 0; c < 3; ++c)

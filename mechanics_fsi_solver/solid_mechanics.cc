@@ -448,6 +448,23 @@ namespace heart::mechanics
     return dealii::Utilities::MPI::sum(six_volume, comm) / 6;
   }
 
+  std::vector<double> SolidMechanics::vertex_displacements() const
+  {
+    std::vector<double> d(3 * mesh.points.size(), 0.0);
+    for (const auto &cell : dofs.active_cell_iterators())
+      if (cell->is_locally_owned())
+        for (unsigned int v = 0; v < 4; ++v)
+          for (unsigned int c = 0; c < 3; ++c)
+          {
+            const auto dof = cell->vertex_dof_index(v, c);
+            // Each vertex is counted by the rank that owns its DoFs, once.
+            if (owned.is_element(dof))
+              d[3 * mesh.cells[cell->id().get_coarse_cell_id()][v] + c] = ghosted(dof);
+          }
+    MPI_Allreduce(MPI_IN_PLACE, d.data(), int(d.size()), MPI_DOUBLE, MPI_SUM, comm);
+    return d;
+  }
+
   std::string SolidMechanics::write(const std::string &dir, const std::string &name) const
   {
     Timers::Scope    scope(timers.section("output"));

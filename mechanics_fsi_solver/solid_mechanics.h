@@ -87,6 +87,9 @@ namespace heart::mechanics
     /// `subdomain` (a material id, or 0 for all) keeps the faces of that wall only, e.g. the LV's
     /// part of Σ in the left heart, whose rim is the planar LV-ring junction.
     double cavity_volume(unsigned int id, const Point<3> &origin, unsigned int subdomain = 0) const;
+    /// The displacement at every mesh vertex (3 per vertex, mesh order), on every rank: the
+    /// unloading iteration moves the whole reference mesh (a setup-time field).
+    std::vector<double> vertex_displacements() const;
     /// ParaView output: displacement on the reference mesh, <dir>/<name>.pvtu.
     std::string write(const std::string &dir, const std::string &name) const;
 

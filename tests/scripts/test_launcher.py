@@ -113,6 +113,31 @@ class LandBeam(unittest.TestCase):
             self.assertLess(summary["tip_z_mm"], 4.2)
             self.assertTrue((out / "displacement_0000.pvtu").is_file())
 
+    def test_unloading_then_reloading_returns_to_the_case_geometry(self):
+        """Backward-displacement unloading of the Land ellipsoid loaded by 2 kPa: the unloaded
+        configuration, loaded again, lies within 1 µm of the case mesh at every vertex, and its
+        cavity returns to the case's volume."""
+        with TemporaryFolder() as tmp:
+            case = tmp / "case"
+            builder = scene(tmp, "subsection Scene\n  set Name = build\n  set Participants = preprocess:1\nend\n"
+                                 f"subsection Geometry\n  set Case = land ellipsoid\n  set Case folder = {case}\n"
+                                 "  set Mesh size = 0.003\nend\n", "builder.prm")
+            unload = scene(tmp, "subsection Scene\n  set Name = unload\n  set Participants = mechanics:2\nend\n"
+                                f"subsection Case\n  set Folder = {case}\n  set Preprocessing scene = {builder}\nend\n"
+                                "subsection Mechanics\n  subsection Guccione\n    set c = 10000\n    set a_ff = 1\n"
+                                "    set a_ss = 1\n    set a_nn = 1\n    set a_fs = 1\n    set a_fn = 1\n    set a_sn = 1\n"
+                                "    set kappa = 1e6\n  end\n  set Clamped boundaries = 30\n"
+                                "  set Pressure boundaries = 20:2000\n  set Load steps = 4\n"
+                                "  set Unloading iterations = 30\n  set Unloading tolerance = 1e-6\n"
+                                "  set Cavity boundary = 20\n  set Cavity origin = 0,0,0.005\nend\n", "unload.prm")
+            r = run([PYTHON, LAUNCHER, "run", unload], tmp, timeout=600)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            summary = json.loads((tmp / "unload" / "summary.json").read_text())
+            case_volume = json.loads((case / "summary.json").read_text())["cavity_volume_mL"]
+            self.assertLess(summary["reload_mismatch_mm"], 1e-3)
+            self.assertLess(summary["cavity_volume_reference_mL"], 0.95 * case_volume, "unloading shrinks the cavity")
+            self.assertAlmostEqual(summary["cavity_volume_final_mL"], case_volume, delta=1e-4 * case_volume)
+
     def test_robin_springs_carry_the_pressure(self):
         """No clamp: a nearly rigid beam pushed by 4 Pa on its 10 mm² bottom face, held by the
         epicardial springs on its top (K_perp, 10 mm²), sides and end (K_par, 21 mm²) moves by
