@@ -3,6 +3,7 @@
 // et al. 2015 benchmarks and of the diastolic ramp; the fluid and the coupled FSI come later.
 
 #include "errors.h"
+#include "implicit_coupling.h"
 #include "mesh_tags.h"
 #include "program.h"
 #include "solid_mechanics.h"
@@ -100,6 +101,9 @@ namespace heart::mechanics
                         "configuration that the full load inflates into the case mesh, by at most N "
                         "backward-displacement iterations (reference paper sec. 2.4.1).");
       prm.declare_entry("Unloading tolerance", "1e-5", Double(0), "Largest vertex mismatch [m].");
+      prm.declare_entry("Unloading acceleration", "iqn-ils", Selection("constant|aitken|iqn-ils"),
+                        "Of the fixed point X = x - d(X) (coupling_lib's accelerator); constant with "
+                        "relaxation 1 is the plain backward-displacement iteration.");
       prm.declare_entry("Land ellipsoid midline", "false", Bool(),
                         "Write the deformed endo- and epicardial midlines of Land problems 2-3.");
     }
@@ -158,6 +162,8 @@ namespace heart::mechanics
       midline = prm.get_bool("Land ellipsoid midline");
       unloading_iterations = prm.get_integer("Unloading iterations");
       unloading_tolerance  = prm.get_double("Unloading tolerance");
+      unloading_acceleration.acceleration = coupling::ImplicitSettings::parse_acceleration(prm.get("Unloading acceleration"));
+      unloading_acceleration.omega        = 1;
       cavity  = prm.get("Cavity boundary").empty() ? -1 : int(ids(prm.get("Cavity boundary"), f, "Mechanics/Cavity boundary")[0]);
       origin  = parse_point(prm.get("Cavity origin"), f, "Mechanics/Cavity origin");
       cavity_subdomain = prm.get_integer("Cavity subdomain");
@@ -185,6 +191,7 @@ namespace heart::mechanics
     unsigned int             cavity_subdomain = 0;
     unsigned int             unloading_iterations = 0;
     double                   unloading_tolerance  = 1e-5;
+    coupling::ImplicitSettings unloading_acceleration;
     Point<3>                 origin;
   };
 
@@ -245,6 +252,9 @@ namespace heart::mechanics
     const std::vector<Point3> target = read_mesh(folder + "/solid.msh", {}).points;
     std::vector<Point3>       reference = target;
     double                    mismatch  = 0;
+    // Every rank holds the whole (setup-time) vertex set, so the products are local.
+    coupling::FixedPointAccelerator accelerator(unloading_acceleration, MPI_COMM_SELF);
+    accelerator.start_step();
     for (unsigned int k = 1; k <= unloading_iterations; ++k)
     {
       SolidMechanics solid(context.comm, p, context.timers);
@@ -263,9 +273,17 @@ namespace heart::mechanics
       // The verified reference is returned: loading it again gives this mismatch.
       if (mismatch <= unloading_tolerance)
         return reference;
+      std::vector<double> X(d.size()), G(d.size());
       for (std::size_t v = 0; v < target.size(); ++v)
         for (unsigned int c = 0; c < 3; ++c)
-          reference[v][c] = target[v][c] - d[3 * v + c];
+        {
+          X[3 * v + c] = reference[v][c];
+          G[3 * v + c] = target[v][c] - d[3 * v + c];
+        }
+      const std::vector<double> next = accelerator.next(X, G);
+      for (std::size_t v = 0; v < target.size(); ++v)
+        for (unsigned int c = 0; c < 3; ++c)
+          reference[v][c] = next[3 * v + c];
     }
     throw RunError("mechanics: unloading did not reach " + std::to_string(1e3 * unloading_tolerance) + " mm in " +
                    std::to_string(unloading_iterations) + " iterations (last mismatch " + std::to_string(1e3 * mismatch) +
