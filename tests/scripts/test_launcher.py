@@ -16,6 +16,13 @@ from support import (CIRCULATION, LAUNCHER, SOURCE, TemporaryFolder, circulation
 PYTHON = "/usr/bin/python3"
 
 
+def land_ellipsoid_builder(tmp, case, mesh_size):
+    """A preprocessing scene writing the Land ellipsoid case to `case`."""
+    return scene(tmp, "subsection Scene\n  set Name = build_case\n  set Participants = preprocess:1\nend\n"
+                      f"subsection Geometry\n  set Case = land ellipsoid\n  set Case folder = {case}\n"
+                      f"  set Mesh size = {mesh_size}\nend\n", "builder.prm")
+
+
 class CaseFolder(unittest.TestCase):
     """A scene that needs geometry builds its case folder first, and only when it is missing
     or its preprocessing scene changed."""
@@ -23,9 +30,7 @@ class CaseFolder(unittest.TestCase):
     def test_case_is_built_once_and_rebuilt_when_its_scene_changes(self):
         with TemporaryFolder() as tmp:
             case = tmp / "case"
-            builder = scene(tmp, "subsection Scene\n  set Name = build_case\n  set Participants = preprocess:1\nend\n"
-                                 f"subsection Geometry\n  set Case = land ellipsoid\n  set Case folder = {case}\n"
-                                 "  set Mesh size = 0.002\nend\n", "builder.prm")
+            builder = land_ellipsoid_builder(tmp, case, 0.002)
             ep = scene(tmp, "subsection Scene\n  set Name = ep_case\n  set Participants = ep:1\nend\n"
                             f"subsection Case\n  set Folder = {case}\n  set Preprocessing scene = {builder}\nend\n"
                             "subsection Time\n  set Time step = 1e-4\n  set End time = 2e-3\nend\n"
@@ -52,9 +57,7 @@ class CaseFolder(unittest.TestCase):
         prescribed uniform F; switching the feedback off gives the undeformed one."""
         with TemporaryFolder() as tmp:
             case = tmp / "case"
-            builder = scene(tmp, "subsection Scene\n  set Name = build_case\n  set Participants = preprocess:1\nend\n"
-                                 f"subsection Geometry\n  set Case = land ellipsoid\n  set Case folder = {case}\n"
-                                 "  set Mesh size = 0.001\nend\n", "builder.prm")
+            builder = land_ellipsoid_builder(tmp, case, 0.001)
 
             def activation(name, extra):
                 ep = scene(tmp, f"subsection Scene\n  set Name = {name}\n  set Participants = ep:2\nend\n"
@@ -119,9 +122,7 @@ class LandBeam(unittest.TestCase):
         cavity returns to the case's volume."""
         with TemporaryFolder() as tmp:
             case = tmp / "case"
-            builder = scene(tmp, "subsection Scene\n  set Name = build\n  set Participants = preprocess:1\nend\n"
-                                 f"subsection Geometry\n  set Case = land ellipsoid\n  set Case folder = {case}\n"
-                                 "  set Mesh size = 0.003\nend\n", "builder.prm")
+            builder = land_ellipsoid_builder(tmp, case, 0.003)
             unload = scene(tmp, "subsection Scene\n  set Name = unload\n  set Participants = mechanics:2\nend\n"
                                 f"subsection Case\n  set Folder = {case}\n  set Preprocessing scene = {builder}\nend\n"
                                 "subsection Mechanics\n  subsection Guccione\n    set c = 10000\n    set a_ff = 1\n"
@@ -164,9 +165,7 @@ class LandBeam(unittest.TestCase):
         the first iterations after a load increment are not yet in it)."""
         with TemporaryFolder() as tmp:
             case = tmp / "case"
-            builder = scene(tmp, "subsection Scene\n  set Name = build\n  set Participants = preprocess:1\nend\n"
-                                 f"subsection Geometry\n  set Case = land ellipsoid\n  set Case folder = {case}\n"
-                                 "  set Mesh size = 0.003\nend\n", "builder.prm")
+            builder = land_ellipsoid_builder(tmp, case, 0.003)
             inflate = scene(tmp, "subsection Scene\n  set Name = inflate\n  set Participants = mechanics:2\nend\n"
                                  f"subsection Case\n  set Folder = {case}\n  set Preprocessing scene = {builder}\nend\n"
                                  "subsection Mechanics\n  subsection Guccione\n    set c = 10000\n    set a_ff = 1\n"
