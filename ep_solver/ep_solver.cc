@@ -189,11 +189,14 @@ namespace heart::ep
       if (!prm.get_bool("Mechano-electric feedback"))
         p.F = dealii::unit_symmetric_tensor<3>();
       displacement_expression.clear();
+      displacement_moves = false;
       if (prm.get("Displacement") == "function" && prm.get_bool("Mechano-electric feedback"))
       {
         if (!from_case)
           throw InputError(f, "Electrophysiology/Displacement", "function", "needs Mesh = case");
         displacement_expression = prm.get("Displacement function");
+        // A time-independent field is applied once; otherwise d^n is read at every step.
+        displacement_moves = std::regex_search(displacement_expression, std::regex(R"((^|[^A-Za-z_])t([^A-Za-z_0-9]|$))"));
         const auto parts = dealii::Utilities::split_string_list(displacement_expression, ';');
         if (parts.size() != 3)
           throw InputError(f, "Electrophysiology/Displacement function", displacement_expression,
@@ -270,7 +273,8 @@ namespace heart::ep
     bool                  single_cell = false, field_output = true, from_case = false;
     std::string           displacement_expression; ///< empty: no displacement field
     /// d^n at the case mesh vertices from the Displacement function, if it is due at time t.
-    void update_displacement(Monodomain &model, dealii::FunctionParser<3> &d, double t, bool first) const;
+    void update_displacement(Monodomain &model, dealii::FunctionParser<3> &d, double t) const;
+    bool displacement_moves = false; ///< the Displacement function depends on t
     std::string           case_folder;
     unsigned int          substeps    = 1;
     PacingProtocol        protocol;
@@ -317,11 +321,8 @@ namespace heart::ep
     return points;
   }
 
-  void EpSolver::update_displacement(Monodomain &model, dealii::FunctionParser<3> &d, double t, bool first) const
+  void EpSolver::update_displacement(Monodomain &model, dealii::FunctionParser<3> &d, double t) const
   {
-    static const std::regex uses_time(R"((^|[^A-Za-z_])t([^A-Za-z_0-9]|$))");
-    if (!first && !std::regex_search(displacement_expression, uses_time))
-      return;
     d.set_time(t);
     const auto         &vertices = model.mesh_vertices();
     std::vector<double> values(3 * vertices.size());
@@ -432,7 +433,7 @@ namespace heart::ep
     if (!displacement_expression.empty())
     {
       displacement.initialize("x,y,z,t", displacement_expression, {}, true);
-      update_displacement(model, displacement, 0.0, true);
+      update_displacement(model, displacement, 0.0);
     }
     probe_nodes = locate_probes(model, context.comm);
     context.logger.info(std::to_string(model.n_cells()) + " tetrahedra, " + std::to_string(model.n_dofs()) +
@@ -473,8 +474,8 @@ namespace heart::ep
     for (long step = 1; step <= n_steps; ++step)
       {
         coupling::set_current_step(step);
-        if (!displacement_expression.empty() && step > 1)
-          update_displacement(model, displacement, (step - 1) * dt, false);
+        if (displacement_moves && step > 1)
+          update_displacement(model, displacement, (step - 1) * dt);
         // N_EP substeps; the maps see every substep.
         const double h = model.substep_length();
         for (unsigned int k = 0; k < model.n_substeps(); ++k)

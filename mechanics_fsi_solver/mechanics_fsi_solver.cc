@@ -34,6 +34,24 @@ namespace heart::mechanics
       return out;
     }
 
+    /// The case folder's solid as the solver needs it, read once per run.
+    struct SolidCase
+    {
+      TetMesh                   mesh;
+      std::array<PointField, 3> frame;
+      PointField                c_buf; ///< empty without a ring
+    };
+
+    /// max over vertices and components of |X + d(X) - x|: how far the loaded state of the
+    /// reference X is from the target x.
+    double mismatch(const std::vector<Point3> &X, const std::vector<double> &d, const std::vector<Point3> &x)
+    {
+      double off = 0;
+      for (std::size_t v = 0; v < x.size(); ++v)
+        for (unsigned int c = 0; c < 3; ++c)
+          off = std::max(off, std::abs(X[v][c] + d[3 * v + c] - x[v][c]));
+      return off;
+    }
   } // namespace
 
   class MechanicsFsiSolver : public Program
@@ -173,10 +191,10 @@ namespace heart::mechanics
 
   private:
     /// The case's solid mesh and its fields (fibres; c_buf where the case has a ring).
-    void load_case(SolidMechanics &solid, const std::vector<Point3> *reference = nullptr) const;
+    SolidCase read_case() const;
     /// Backward-displacement unloading (Sellier 2011; Regazzoni et al. 2022): X_(k+1) = x - d(X_k),
     /// until the loaded state of X_k matches the case mesh x. Returns the stress-free vertices.
-    std::vector<Point3> unload(RunContext &context, Summary &summary) const;
+    std::vector<Point3> unload(RunContext &context, const SolidCase &loaded, Summary &summary) const;
     /// Land et al. 2015's midline points: endocardium then epicardium, apex to base.
     static std::vector<Point<3>> land_midline();
     void write_midline(const RunContext &context, const std::vector<Point<3>> &line,
@@ -195,22 +213,19 @@ namespace heart::mechanics
     Point<3>                 origin;
   };
 
-  void MechanicsFsiSolver::load_case(SolidMechanics &solid, const std::vector<Point3> *reference) const
+  SolidCase MechanicsFsiSolver::read_case() const
   {
     const std::string file = folder + "/solid.msh", fields = folder + "/solid_fields.h5";
-    TetMesh           mesh = read_mesh(file, {});
-    if (reference)
-      mesh.points = *reference;
-    std::array<PointField, 3> frame{{read_field(fields, "f0", mesh.points.size()), read_field(fields, "s0", mesh.points.size()),
-                                     read_field(fields, "n0", mesh.points.size())}};
-    PointField c_buf;
-    const bool has_ring = std::count(mesh.materials.begin(), mesh.materials.end(), tags::solid_ring) > 0;
-    if (has_ring)
-      c_buf = read_field(fields, "c_buf", mesh.points.size());
+    SolidCase         c;
+    c.mesh              = read_mesh(file, {});
+    const std::size_t n = c.mesh.points.size();
+    c.frame = {{read_field(fields, "f0", n), read_field(fields, "s0", n), read_field(fields, "n0", n)}};
+    if (std::count(c.mesh.materials.begin(), c.mesh.materials.end(), tags::solid_ring) > 0)
+      c.c_buf = read_field(fields, "c_buf", n);
     for (const auto &[id, pressure] : p.pressure)
-      if (std::count(mesh.face_ids.begin(), mesh.face_ids.end(), id) == 0)
+      if (std::count(c.mesh.face_ids.begin(), c.mesh.face_ids.end(), id) == 0)
         throw InputError(file + ": no face has the boundary id " + std::to_string(id) + " of Mechanics/Pressure boundaries");
-    solid.create_from_mesh(mesh, frame, c_buf);
+    return c;
   }
 
   std::vector<Point<3>> MechanicsFsiSolver::land_midline()
@@ -247,31 +262,29 @@ namespace heart::mechanics
           << moved[k][1] << "," << moved[k][2] << "\n";
   }
 
-  std::vector<Point3> MechanicsFsiSolver::unload(RunContext &context, Summary &summary) const
+  std::vector<Point3> MechanicsFsiSolver::unload(RunContext &context, const SolidCase &loaded, Summary &summary) const
   {
-    const std::vector<Point3> target = read_mesh(folder + "/solid.msh", {}).points;
-    std::vector<Point3>       reference = target;
-    double                    mismatch  = 0;
+    const std::vector<Point3> &target = loaded.mesh.points;
+    SolidCase                  unloaded = loaded;
+    std::vector<Point3>       &reference = unloaded.mesh.points;
+    double                     off       = 0;
     // Every rank holds the whole (setup-time) vertex set, so the products are local.
     coupling::FixedPointAccelerator accelerator(unloading_acceleration, MPI_COMM_SELF);
     accelerator.start_step();
     for (unsigned int k = 1; k <= unloading_iterations; ++k)
     {
       SolidMechanics solid(context.comm, p, context.timers);
-      load_case(solid, &reference);
+      solid.create_from_mesh(unloaded.mesh, unloaded.frame, unloaded.c_buf);
       solid.setup();
       solid.ramp([](const std::string &) {});
       const std::vector<double> d = solid.vertex_displacements();
-      mismatch = 0;
-      for (std::size_t v = 0; v < target.size(); ++v)
-        for (unsigned int c = 0; c < 3; ++c)
-          mismatch = std::max(mismatch, std::abs(reference[v][c] + d[3 * v + c] - target[v][c]));
+      off                         = mismatch(reference, d, target);
       context.logger.info("unloading iteration " + std::to_string(k) + ": the loaded state is off the case mesh by " +
-                          std::to_string(1e3 * mismatch) + " mm");
+                          std::to_string(1e3 * off) + " mm");
       summary.add("unloading_iterations", double(k));
-      summary.add("unloading_mismatch_mm", 1e3 * mismatch);
+      summary.add("unloading_mismatch_mm", 1e3 * off);
       // The verified reference is returned: loading it again gives this mismatch.
-      if (mismatch <= unloading_tolerance)
+      if (off <= unloading_tolerance)
         return reference;
       std::vector<double> X(d.size()), G(d.size());
       for (std::size_t v = 0; v < target.size(); ++v)
@@ -286,16 +299,19 @@ namespace heart::mechanics
           reference[v][c] = next[3 * v + c];
     }
     throw RunError("mechanics: unloading did not reach " + std::to_string(1e3 * unloading_tolerance) + " mm in " +
-                   std::to_string(unloading_iterations) + " iterations (last mismatch " + std::to_string(1e3 * mismatch) +
+                   std::to_string(unloading_iterations) + " iterations (last mismatch " + std::to_string(1e3 * off) +
                    " mm)");
   }
 
   void MechanicsFsiSolver::run(RunContext &context)
   {
-    Summary                   unloading;
-    const std::vector<Point3> reference = unloading_iterations > 0 ? unload(context, unloading) : std::vector<Point3>();
+    Summary         summary;
+    const SolidCase loaded = read_case();
+    SolidCase       reference = loaded;
+    if (unloading_iterations > 0)
+      reference.mesh.points = unload(context, loaded, summary);
     SolidMechanics solid(context.comm, p, context.timers);
-    load_case(solid, unloading_iterations > 0 ? &reference : nullptr);
+    solid.create_from_mesh(reference.mesh, reference.frame, reference.c_buf);
     solid.setup();
     std::vector<Point<3>> tracked = points;
     const std::vector<Point<3>> line = midline ? land_midline() : std::vector<Point<3>>();
@@ -309,13 +325,8 @@ namespace heart::mechanics
     if (unloading_iterations > 0)
     {
       // Reloading the unloaded configuration must give back the case mesh.
-      const std::vector<Point3> target = read_mesh(folder + "/solid.msh", {}).points;
-      const std::vector<double> d      = solid.vertex_displacements();
-      double                    off    = 0;
-      for (std::size_t v = 0; v < target.size(); ++v)
-        for (unsigned int c = 0; c < 3; ++c)
-          off = std::max(off, std::abs(reference[v][c] + d[3 * v + c] - target[v][c]));
-      unloading.add("reload_mismatch_mm", 1e3 * off);
+      const double off = mismatch(reference.mesh.points, solid.vertex_displacements(), loaded.mesh.points);
+      summary.add("reload_mismatch_mm", 1e3 * off);
       context.logger.info("reloaded the unloaded configuration: off the case mesh by " + std::to_string(1e3 * off) + " mm");
     }
     const std::vector<Point<3>> moved = solid.deformed();
@@ -332,24 +343,23 @@ namespace heart::mechanics
     }
     if (!context.logger.is_root())
       return;
-    Summary &s = unloading;
-    s.add("scene", context.scene.name);
+    summary.add("scene", context.scene.name);
     for (std::size_t k = 0; k < points.size(); ++k)
       for (unsigned int c = 0; c < 3; ++c)
-        s.add(names[k] + "_" + "xyz"[c] + "_mm", 1e3 * moved[k][c]);
-    s.add("element_degree", double(p.degree));
-    s.add("vertices", double(solid.n_vertices()));
-    s.add("dofs", double(solid.n_dofs()));
-    s.add("load_steps", double(records.size()));
-    s.add("newton_iterations", double(newton));
-    s.add("gmres_iterations_per_newton", newton ? double(linear) / newton : 0.0);
-    s.add("kappa_Pa", p.guccione.kappa);
+        summary.add(names[k] + "_" + "xyz"[c] + "_mm", 1e3 * moved[k][c]);
+    summary.add("element_degree", double(p.degree));
+    summary.add("vertices", double(solid.n_vertices()));
+    summary.add("dofs", double(solid.n_dofs()));
+    summary.add("load_steps", double(records.size()));
+    summary.add("newton_iterations", double(newton));
+    summary.add("gmres_iterations_per_newton", newton ? double(linear) / newton : 0.0);
+    summary.add("kappa_Pa", p.guccione.kappa);
     if (cavity >= 0)
     {
-      s.add("cavity_volume_reference_mL", 1e6 * volume_before);
-      s.add("cavity_volume_final_mL", 1e6 * volume_after);
+      summary.add("cavity_volume_reference_mL", 1e6 * volume_before);
+      summary.add("cavity_volume_final_mL", 1e6 * volume_after);
     }
-    s.merge_into(context.summary_file());
+    summary.merge_into(context.summary_file());
   }
 } // namespace heart::mechanics
 

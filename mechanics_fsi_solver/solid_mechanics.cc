@@ -210,8 +210,9 @@ namespace heart::mechanics
   {
     const dealii::FEValuesExtractors::Vector d(0);
     const unsigned int                       n = fe.n_dofs_per_cell();
-    std::vector<Tensor<1, 3>>                u(values.n_quadrature_points);
-    values[d].get_function_values(ghosted, u);
+    face_displacements.resize(values.n_quadrature_points);
+    values[d].get_function_values(ghosted, face_displacements);
+    const std::vector<Tensor<1, 3>> &u = face_displacements;
     for (unsigned int q = 0; q < values.n_quadrature_points; ++q)
     {
       const Tensor<1, 3> &N = values.normal_vector(q);

@@ -134,6 +134,6 @@ namespace heart::mechanics
     /// Per quadrature point scratch, sized once (no allocation in the cell loop).
     std::vector<Tensor<2, 3>>                            gradients;
     std::vector<SymmetricTensor<2, 3>>                   B, CB;
-    std::vector<Tensor<1, 3>>                            shape_gradients;
+    std::vector<Tensor<1, 3>>                            shape_gradients, face_displacements;
   };
 } // namespace heart::mechanics

@@ -69,8 +69,9 @@ namespace heart
       for (unsigned int v : set.vertices)
         if (dof_at[v] != dealii::numbers::invalid_dof_index && owned.is_element(dof_at[v]))
           values[dof_at[v]] = set.value;
+    // Every rank holds the same (global) vertex sets.
     for (const VertexValues &set : dirichlet)
-      if (dealii::Utilities::MPI::sum(set.vertices.size(), comm) == 0)
+      if (set.vertices.empty())
         throw InputError("preprocessing: the Dirichlet set of value " + std::to_string(set.value) +
                          " of the Laplace problem '" + name + "' selects no vertex");
 
