@@ -1,19 +1,20 @@
-# mechanics_fsi_solver: one library per field block (solid/, fluid/) on the shared cell matrix,
-# and the program with its couplings.
-add_library(cell_matrix STATIC cell_matrix.cc)
-target_include_directories(cell_matrix PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(cell_matrix heart_common)
-deal_ii_setup_target(cell_matrix)
+# mechanics_fsi_solver: one library per field block (solid/, fluid/) on the shared system
+# (the cell matrix and Newton), and the program with its couplings.
+add_library(block_system STATIC cell_matrix.cc newton_solver.cc)
+target_include_directories(block_system PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(block_system heart_common)
+deal_ii_setup_target(block_system)
 
 add_library(solid_mechanics STATIC
   solid/block_linear_solver.cc
   solid/longitudinal_shortening.cc
   solid/material_laws.cc
   solid/reference_cells.cc
+  solid/solid_driver.cc
   solid/solid_mechanics.cc
 )
 target_include_directories(solid_mechanics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/solid)
-target_link_libraries(solid_mechanics cell_matrix)
+target_link_libraries(solid_mechanics block_system)
 deal_ii_setup_target(solid_mechanics)
 
 
@@ -30,7 +31,7 @@ add_library(fluid_dynamics STATIC
   fluid/womersley_flow.cc
 )
 target_include_directories(fluid_dynamics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fluid)
-target_link_libraries(fluid_dynamics cell_matrix fluid_element)
+target_link_libraries(fluid_dynamics block_system fluid_element)
 deal_ii_setup_target(fluid_dynamics)
 
 add_executable(mechanics_fsi_solver mechanics_fsi_solver.cc ep_link.cc cavity_link.cc)

@@ -14,6 +14,7 @@
 #include "longitudinal_shortening.h"
 #include "mesh_tags.h"
 #include "program.h"
+#include "solid_driver.h"
 #include "solid_mechanics.h"
 #include "summary.h"
 #include "tet_mesh.h"
@@ -315,14 +316,15 @@ namespace heart::mechanics
                        const std::vector<Point<3>> &moved) const;
     /// Elastodynamics after the ramp: the scene's time steps, T_act from the chosen source,
     /// the tracked points and the cavity volume in dynamics.csv, fields every Output every steps.
-    void run_dynamics(RunContext &context, SolidMechanics &solid, EpLink *ep, CavityLink *circulation,
-                      Summary &summary) const;
+    void run_dynamics(RunContext &context, SolidMechanics &solid, SolidDriver &driver, EpLink *ep,
+                      CavityLink *circulation, Summary &summary) const;
     /// The beat-by-beat LFS and its shortening.csv, when the scene names an apex point (null
     /// otherwise); it has taken the state at t = 0.
     std::unique_ptr<ShorteningRecord> open_shortening(const RunContext &context, const SolidMechanics &solid) const;
     /// One time step's solve: under the current loads, or iterated with circulation_solver on
     /// the cavity pressure. Returns the Newton iterations; `iterations` gets the coupling's.
-    unsigned int solve_step(SolidMechanics &solid, CavityLink *circulation, long step, unsigned int &iterations) const;
+    unsigned int solve_step(SolidMechanics &solid, SolidDriver &driver, CavityLink *circulation, long step,
+                            unsigned int &iterations) const;
     /// T_act at every mesh vertex of the LV (0 elsewhere) from the Active tension function at t.
     std::vector<double> tension_at(const SolidMechanics &solid, dealii::FunctionParser<3> &f, double t) const;
 
@@ -419,7 +421,7 @@ namespace heart::mechanics
       SolidMechanics solid(context.comm, p, context.timers);
       solid.create_from_mesh(unloaded.mesh, unloaded.frame, unloaded.c_buf);
       solid.setup();
-      solid.ramp([](const std::string &) {});
+      SolidDriver(context.comm, solid, p, context.timers).ramp([](const std::string &) {});
       const std::vector<double> d = solid.vertex_displacements();
       off                         = mismatch(reference, d, target);
       context.logger.info("unloading iteration " + std::to_string(k) + ": the loaded state is off the case mesh by " +
@@ -459,31 +461,31 @@ namespace heart::mechanics
     return T;
   }
 
-  unsigned int MechanicsFsiSolver::solve_step(SolidMechanics &solid, CavityLink *circulation, long step,
-                                              unsigned int &iterations) const
+  unsigned int MechanicsFsiSolver::solve_step(SolidMechanics &solid, SolidDriver &driver, CavityLink *circulation,
+                                              long step, unsigned int &iterations) const
   {
     if (!circulation)
     {
       iterations = 0;
-      return unsigned(solid.solve_step().residuals.size() - 1);
+      return driver.solve_step().iterations();
     }
     unsigned int newton = 0;
     iterations          = circulation->follow(step, [&](double p) {
       solid.set_pressure(unsigned(cavity), p);
-      newton += unsigned(solid.solve_step().residuals.size() - 1);
+      newton += driver.solve_step().iterations();
       return solid.cavity_volume(unsigned(cavity), origin, cavity_subdomain);
     });
     return newton;
   }
 
-  void MechanicsFsiSolver::run_dynamics(RunContext &context, SolidMechanics &solid, EpLink *ep,
+  void MechanicsFsiSolver::run_dynamics(RunContext &context, SolidMechanics &solid, SolidDriver &driver, EpLink *ep,
                                         CavityLink *circulation, Summary &summary) const
   {
     const double dt      = context.scene.time_step;
     const long   n_steps = context.scene.n_steps();
     if (remove_loads)
       solid.remove_loads();
-    solid.start_time_stepping(dt);
+    driver.start_time_stepping(dt);
     if (ep)
       ep->send_displacement(0); // d^0, the end of the ramp
     if (circulation)
@@ -534,8 +536,8 @@ namespace heart::mechanics
       else if (tension_source == "function")
         solid.set_active_tension(tension_at(solid, tension, t), {});
       unsigned int       iterations = 0;
-      const unsigned int newton_here = solve_step(solid, circulation, step, iterations); // d^{n+1}
-      solid.accept_step();
+      const unsigned int newton_here = solve_step(solid, driver, circulation, step, iterations); // d^{n+1}
+      driver.accept_step();
       newton += newton_here;
       coupling_iterations += iterations;
       if (ep && step < n_steps)
@@ -595,6 +597,7 @@ namespace heart::mechanics
     SolidMechanics solid(context.comm, p, context.timers);
     solid.create_from_mesh(reference.mesh, reference.frame, reference.c_buf);
     solid.setup();
+    SolidDriver driver(context.comm, solid, p, context.timers);
     std::vector<Point<3>> tracked = points;
     const std::vector<Point<3>> line = midline ? land_midline() : std::vector<Point<3>>();
     tracked.insert(tracked.end(), line.begin(), line.end());
@@ -621,7 +624,7 @@ namespace heart::mechanics
     std::vector<NewtonRecord> records;
     {
       auto ramp_progress = context.make_progress(1000, 1.0);
-      records            = solid.ramp([&](const std::string &line) { context.logger.info(line); },
+      records            = driver.ramp([&](const std::string &line) { context.logger.info(line); },
                                       [&](double load) { ramp_progress->update((unsigned long)(1000 * load), load); });
       ramp_progress->finish("ramp done");
     }
@@ -633,7 +636,7 @@ namespace heart::mechanics
       context.logger.info("reloaded the unloaded configuration: off the case mesh by " + std::to_string(1e3 * off) + " mm");
     }
     if (dynamics)
-      run_dynamics(context, solid, ep.get(), circulation.get(), summary);
+      run_dynamics(context, solid, driver, ep.get(), circulation.get(), summary);
     if (link)
       context.report_replay(link->finish());
     const double volume_after = cavity >= 0 ? solid.cavity_volume(cavity, origin, cavity_subdomain) : 0;
@@ -645,7 +648,7 @@ namespace heart::mechanics
     unsigned long newton = 0, linear = 0;
     for (const NewtonRecord &r : records)
     {
-      newton += r.linear_iterations.size();
+      newton += r.iterations();
       for (unsigned int k : r.linear_iterations)
         linear += k;
     }

@@ -10,6 +10,22 @@
 
 namespace heart::mechanics
 {
+  namespace
+  {
+    NewtonSettings settings(const FluidParameters &p)
+    {
+      NewtonSettings s;
+      s.max_iterations         = p.max_newton_iterations;
+      s.tolerance              = p.newton_tolerance;
+      s.increment_tolerance    = 1e-12; // round-off of the solution
+      s.linear_tolerance       = p.linear_tolerance;
+      s.linear                 = !p.element.newton; // the semi-implicit step: one solve
+      s.jacobian_with_residual = false;
+      s.timer                  = "fluid linear solve";
+      return s;
+    }
+  } // namespace
+
   FlowDriver::FlowDriver(RunContext &context, const FluidParameters &parameters, const TetMesh &fluid_mesh)
     : context(context)
     , p(parameters)
@@ -19,8 +35,7 @@ namespace heart::mechanics
     , jacobian(context.comm, space.owned(), fluid.cell_dofs(), fluid.dofs_per_cell(), 4)
     , linear(context.comm, jacobian,
              p.velocity_amg ? FluidLinearSolver::VelocityPreconditioner::amg : FluidLinearSolver::VelocityPreconditioner::ilu)
-    , residual(space.owned_vector())
-    , increment(space.owned_vector())
+    , newton(fluid, jacobian, linear, space.owned_vector(), settings(p), context.timers)
   {
     fluid.track(p.pressure_points);
     if (p.reference_velocity == "womersley")
@@ -59,13 +74,13 @@ namespace heart::mechanics
     open_time_series();
     write_fields(0, 0);
     auto          progress = context.make_progress(n, n * dt);
-    unsigned long newton = 0, gmres = 0;
+    unsigned long newton_iterations = 0, gmres = 0;
     for (long step = 1; step <= n; ++step)
     {
       const double t = step * dt;
       fluid.begin_step(t); // d_ALE^{n+1}, u_ALE^{n+1}, p_N(t^{n+1}), Dirichlet data
       const unsigned int iterations = solve_step(step, t, gmres);
-      newton += iterations;
+      newton_iterations += iterations;
       write_row(t, iterations); // before u^n moves on: the force's residual needs it
       fluid.accept_step();
       if (step % context.scene.output_every == 0)
@@ -74,47 +89,24 @@ namespace heart::mechanics
     }
     progress->finish("done");
     if (n > 0)
-      summarise(summary, n, newton, gmres);
+      summarise(summary, n, newton_iterations, gmres);
   }
 
   unsigned int FlowDriver::solve_step(long step, double t, unsigned long &gmres)
   {
-    const bool         semi_implicit = !p.element.newton;
-    std::vector<double> history;
-    double             first = 0, last_increment = 0;
-    for (unsigned int it = 0; it <= p.max_newton_iterations; ++it)
+    double             reference = 0;
+    const NewtonRecord record    = newton.solve(reference, [this](unsigned int it) {
+      return p.rebuild == FluidParameters::Rebuild::iteration || (p.rebuild == FluidParameters::Rebuild::step && it == 0);
+    });
+    for (const unsigned int k : record.linear_iterations)
+      gmres += k;
+    if (!record.converged)
     {
-      // After a solve, the residual alone decides whether the Jacobian is needed (converged
-      // steps then skip one Jacobian assembly).
-      const double norm = fluid.assemble(residual, it == 0 ? &jacobian : nullptr);
-      history.push_back(norm);
-      if (it == 0)
-        first = norm;
-      // At least one solve per step; the semi-implicit step is linear and takes exactly one.
-      // A residual at round-off from the start (a flow that is already the solution) cannot
-      // shrink by the relative tolerance: a vanishing increment also means convergence.
-      if (it > 0 && (norm <= p.newton_tolerance * first || norm == 0 ||
-                     last_increment <= increment_tolerance * fluid.solution().l2_norm()))
-        return it;
-      if (it == p.max_newton_iterations)
-        break;
-      if (it > 0)
-        fluid.assemble(residual, &jacobian);
-      residual *= -1;
-      Timers::Scope scope(context.timers.section("fluid linear solve"));
-      const bool rebuild = p.rebuild == FluidParameters::Rebuild::iteration ||
-                           (p.rebuild == FluidParameters::Rebuild::step && it == 0);
-      gmres += linear.solve(residual, increment, p.linear_tolerance, rebuild);
-      fluid.update(increment);
-      last_increment = increment.l2_norm();
-      if (semi_implicit)
-        return 1;
+      std::ostringstream why;
+      why << "fluid: Newton did not converge in time step " << step << " (t = " << t << " s): " << record.history();
+      throw RunError(why.str());
     }
-    std::ostringstream why;
-    why << "fluid: Newton did not converge in time step " << step << " (t = " << t << " s): |R|";
-    for (const double r : history)
-      why << " " << r;
-    throw RunError(why.str());
+    return record.iterations();
   }
 
   void FlowDriver::open_time_series()

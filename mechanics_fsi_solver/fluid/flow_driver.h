@@ -4,6 +4,7 @@
 #include "csv_writer.h"
 #include "fluid_dynamics.h"
 #include "fluid_linear_solver.h"
+#include "newton_solver.h"
 #include "program.h"
 #include "simplex_space.h"
 #include "summary.h"
@@ -36,9 +37,6 @@ namespace heart::mechanics
     /// The sections whose flow rate and mean pressure are recorded: every velocity and pressure boundary.
     std::vector<unsigned int> sections() const;
 
-    /// Newton stops when an increment is below this fraction of |U| (round-off of the solution).
-    static constexpr double increment_tolerance = 1e-12;
-
     RunContext                                 &context;
     FluidParameters                             p;
     DistributedMesh                             mesh;
@@ -46,7 +44,7 @@ namespace heart::mechanics
     FluidDynamics                               fluid;
     CellMatrix                                  jacobian;
     FluidLinearSolver                           linear;
-    dealii::PETScWrappers::MPI::Vector          residual, increment;
+    NewtonSolver                                newton;
     std::unique_ptr<CsvWriter>                  csv;
     std::vector<std::pair<double, std::string>> series;
     std::vector<double>                         last_row;

@@ -2,6 +2,7 @@
 
 #include "cell_matrix.h"
 #include "fluid_parameters.h"
+#include "newton_solver.h"
 #include "simplex_space.h"
 #include "timers.h"
 #include "vms_les_element.h"
@@ -21,7 +22,7 @@ namespace heart::mechanics
   /// no-slip walls moving with the mesh, prescribed velocities, and a prescribed mesh motion
   /// d_ALE(x, t) (ale_solver's channel joins here later). It assembles its residual and
   /// Jacobian into a system it is handed; the driver owns Newton and the time loop.
-  class FluidDynamics
+  class FluidDynamics : public NonlinearBlock
   {
   public:
     FluidDynamics(const SimplexSpace &space, const FluidParameters &parameters, Timers &timers);
@@ -40,9 +41,9 @@ namespace heart::mechanics
     /// Residual (and with a matrix the Jacobian) at the current iterate; Dirichlet rows are zero
     /// (in the matrix, the identity scaled by the mean diagonal: CellMatrix::finish). Returns |R|. An inverted element or a non-finite residual
     /// throws, naming where.
-    double assemble(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian);
-    /// u += δ.
-    void update(const dealii::PETScWrappers::MPI::Vector &increment);
+    double assemble(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian) override;
+    void   update(const dealii::PETScWrappers::MPI::Vector &increment) override;
+    double solution_norm() const override { return u.l2_norm(); }
     /// The last solve's state is the new u^n.
     void accept_step();
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "cell_matrix.h"
+#include "newton_solver.h"
 
 #include <deal.II/lac/petsc_vector.h>
 
@@ -17,7 +18,7 @@ namespace heart::mechanics
   /// ILU(0) (the mass-dominated F of cardiac time steps) or BoomerAMG (large steps, steady
   /// flow). docs/fluid.md gives the measured iteration counts and times.
   /// PETSC_OPTIONS with the prefix -fluid_ can still change every choice.
-  class FluidLinearSolver
+  class FluidLinearSolver : public LinearSolver
   {
   public:
     enum class VelocityPreconditioner
@@ -36,8 +37,8 @@ namespace heart::mechanics
     /// solve that still fails throws, naming the reason, the residual and the iterations.
     /// Returns the GMRES iterations.
     unsigned int solve(const dealii::PETScWrappers::MPI::Vector &b, dealii::PETScWrappers::MPI::Vector &x,
-                       double relative_tolerance, bool rebuild_preconditioner);
-    unsigned int n_preconditioner_setups() const { return setups; }
+                       double relative_tolerance, bool rebuild_preconditioner) override;
+    unsigned int n_preconditioner_setups() const override { return setups; }
 
   private:
     const CellMatrix &matrix;

@@ -7,11 +7,9 @@
 
 namespace heart::mechanics
 {
-  BlockLinearSolver::BlockLinearSolver(MPI_Comm comm, const dealii::IndexSet &owned,
-                                       const std::vector<dealii::types::global_dof_index> &cell_dofs,
-                                       unsigned int dofs_per_cell, const std::vector<dealii::Point<3>> &nodes,
-                                       Method method)
-    : matrix(comm, owned, cell_dofs, dofs_per_cell, 3)
+  BlockLinearSolver::BlockLinearSolver(MPI_Comm comm, const CellMatrix &matrix,
+                                       const std::vector<dealii::Point<3>> &nodes, Method method)
+    : matrix(matrix)
     , method(method)
   {
     coordinates.reserve(3 * nodes.size());

@@ -6,6 +6,7 @@
 #include <deal.II/lac/petsc_vector.h>
 
 #include "cell_matrix.h"
+#include "newton_solver.h"
 
 #include <petscksp.h>
 
@@ -13,11 +14,11 @@
 
 namespace heart::mechanics
 {
-  /// The linear systems of the solid: a CellMatrix with block size 3, solved by GMRES with
+  /// The linear systems of the solid: a CellMatrix with block size 3 (the driver's), solved by GMRES with
   /// smoothed aggregation AMG (PETSc GAMG) that knows the six rigid-body modes, built from the
   /// node coordinates, or by a sparse direct solver. deal.II 9.4's PETSc wrappers cannot set a
   /// near-null space, hence the direct PETSc calls.
-  class BlockLinearSolver
+  class BlockLinearSolver : public LinearSolver
   {
   public:
     /// amg: GMRES + GAMG with rigid-body modes (large meshes). direct: a parallel sparse LU
@@ -28,29 +29,19 @@ namespace heart::mechanics
       amg,
       direct
     };
-    /// `cell_dofs` are the global DoFs of every locally owned cell, `dofs_per_cell` after each
-    /// other: the matrix is the sum of those cells' dense blocks (CellMatrix).
-    BlockLinearSolver(MPI_Comm comm, const dealii::IndexSet &owned,
-                      const std::vector<dealii::types::global_dof_index> &cell_dofs, unsigned int dofs_per_cell,
-                      const std::vector<dealii::Point<3>> &owned_node_coordinates, Method method);
+    BlockLinearSolver(MPI_Comm comm, const CellMatrix &matrix, const std::vector<dealii::Point<3>> &owned_node_coordinates,
+                      Method method);
     ~BlockLinearSolver();
     BlockLinearSolver(const BlockLinearSolver &) = delete;
     BlockLinearSolver &operator=(const BlockLinearSolver &) = delete;
-
-    /// CellMatrix::set_cell and CellMatrix::finish.
-    void set_cell(unsigned int k, const dealii::FullMatrix<double> &local) { matrix.set_cell(k, local); }
-    void finish(const std::vector<PetscInt> &fixed, dealii::PETScWrappers::MPI::Vector &rhs)
-    {
-      matrix.finish(fixed, rhs);
-    }
 
     /// Solves A x = b to the relative tolerance. The AMG hierarchy is rebuilt when asked
     /// (and whenever a reused one fails to converge); a solve that still fails throws.
     /// Returns the GMRES iterations.
     unsigned int solve(const dealii::PETScWrappers::MPI::Vector &b, dealii::PETScWrappers::MPI::Vector &x,
-                       double relative_tolerance, bool rebuild_preconditioner);
+                       double relative_tolerance, bool rebuild_preconditioner) override;
 
-    unsigned int n_preconditioner_setups() const { return setups; }
+    unsigned int n_preconditioner_setups() const override { return setups; }
     /// direct only: keep the LU of an earlier matrix as GMRES's preconditioner until a solve
     /// needs more than 20 iterations (then the next solve refactors), instead of refactoring
     /// at every solve. Pays in time steps, where the tangent changes little.
@@ -63,7 +54,7 @@ namespace heart::mechanics
     }
 
   private:
-    CellMatrix          matrix;
+    const CellMatrix   &matrix;
     KSP                 ksp = nullptr;
     std::vector<double> coordinates;
     unsigned int        setups = 0;

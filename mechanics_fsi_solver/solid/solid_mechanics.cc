@@ -53,7 +53,7 @@ namespace heart::mechanics
     // The owned DoFs come in (x, y, z) triples of one node: the block structure GAMG uses.
     std::map<dealii::types::global_dof_index, Point<3>> support;
     dealii::DoFTools::map_dofs_to_support_points(mapping(), dofs(), support);
-    std::vector<Point<3>> nodes;
+    nodes.clear();
     for (std::size_t i = 0; i < owned().n_elements(); i += 3)
     {
       const auto dof = owned().nth_index_in_set(i);
@@ -69,8 +69,6 @@ namespace heart::mechanics
                        "Robin springs: the solid would float (rigid-body motion)");
 
     displacement.reinit(owned(), comm);
-    residual.reinit(owned(), comm);
-    increment.reinit(owned(), comm);
     ghosted.reinit(owned(), relevant(), comm);
     const unsigned int n = fe().n_dofs_per_cell();
     B.resize(n);
@@ -93,8 +91,6 @@ namespace heart::mechanics
                     [this](std::size_t coarse, const Point<3> &unit, Frame &local, double &buffer) {
                       material_point(coarse, unit, local, buffer);
                     });
-    linear = std::make_unique<BlockLinearSolver>(comm, owned(), reference.all_dofs(), fe().n_dofs_per_cell(), nodes,
-                                                 parameters.linear_solver);
     find_loaded_faces();
   }
 
@@ -203,7 +199,7 @@ namespace heart::mechanics
     return {dealii::Utilities::MPI::sum(kinetic, comm), dealii::Utilities::MPI::sum(strain, comm)};
   }
 
-  void SolidMechanics::assemble_cell(unsigned int k, double load, bool with_tangent, dealii::FullMatrix<double> &K,
+  void SolidMechanics::assemble_cell(unsigned int k, bool with_tangent, dealii::FullMatrix<double> &K,
                                      dealii::Vector<double> &R)
   {
     const auto        &cell = reference.cell(k);
@@ -386,10 +382,10 @@ namespace heart::mechanics
       }
   }
 
-  double SolidMechanics::assemble(double load, bool with_tangent)
+  double SolidMechanics::assemble(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian)
   {
+    const bool with_tangent = jacobian != nullptr;
     Timers::Scope scope(timers.section(with_tangent ? "assembly (residual + tangent)" : "assembly (residual)"));
-    ghosted = displacement;
     residual = 0;
     inverted.clear();
     reference.gather(ghosted, gathered_now);
@@ -406,7 +402,7 @@ namespace heart::mechanics
     {
       K = 0;
       R = 0;
-      assemble_cell(k, load, with_tangent, K, R);
+      assemble_cell(k, with_tangent, K, R);
       const auto &cell = reference.cell(k);
       for (; face != loaded_faces.end() && face->data.cell == k; ++face)
       {
@@ -425,18 +421,18 @@ namespace heart::mechanics
       indices.assign(dofs_here, dofs_here + n);
       residual.add(indices, R);
       if (with_tangent)
-        linear->set_cell(k, K);
+        jacobian->set_cell(k, K);
     }
     residual.compress(dealii::VectorOperation::add);
     if (dealii::Utilities::MPI::max(int(!inverted.empty()), comm))
     {
       if (with_tangent)
-        linear->finish(fixed, residual); // leaves the matrix assembled for the next attempt
+        jacobian->finish(fixed, residual); // leaves the matrix assembled for the next attempt
       throw RunError("mechanics: " + (inverted.empty() ? std::string("inverted element on another rank") : inverted) +
                      " at load factor " + std::to_string(load));
     }
     if (with_tangent)
-      linear->finish(fixed, residual);
+      jacobian->finish(fixed, residual);
     else
     {
       for (const PetscInt row : fixed)
@@ -449,139 +445,31 @@ namespace heart::mechanics
     return norm;
   }
 
-  bool SolidMechanics::newton(double load, NewtonRecord &record)
+  void SolidMechanics::update(const dealii::PETScWrappers::MPI::Vector &increment)
   {
-    const dealii::PETScWrappers::MPI::Vector start = displacement;
-    try
-    {
-      double first = 0, step = std::numeric_limits<double>::max();
-      // In a time step the cavity iterations re-solve d^{n+1} for pressures ever closer to each
-      // other: their first residuals shrink with the pressure change. The tolerance is relative
-      // to the step's largest first residual, not to each one (which would ask for round-off),
-      // and each solve makes at least one iteration, so that V(p) follows every new p.
-      const bool in_step = dt > 0, first_of_step = step_reference == 0;
-      for (unsigned int it = 0; it <= parameters.max_newton_iterations; ++it)
-      {
-        const double norm = assemble(load, true);
-        record.residuals.push_back(norm);
-        if (it == 0)
-          first = step_reference = in_step ? std::max(step_reference, norm) : norm;
-        // The residual stalls at round-off (about 1e-16 here) before a relative 1e-9 of a tiny
-        // first residual: a vanishing last increment also means convergence.
-        if ((it > 0 || !in_step) && (norm <= parameters.newton_tolerance * first || norm == 0 ||
-                                     step <= parameters.increment_tolerance * displacement.l2_norm()))
-          return true;
-        if (it == parameters.max_newton_iterations)
-          break;
-        residual *= -1;
-        Timers::Scope scope(timers.section("linear solve"));
-        // A new load step or time step refreshes the preconditioner; the cavity iterations
-        // within a time step keep it (their tangents differ only by the pressure change).
-        record.linear_iterations.push_back(linear->solve(residual, increment, parameters.linear_tolerance,
-                                                         it == 0 && (!in_step || first_of_step)));
-        displacement += increment;
-        step = increment.l2_norm();
-      }
-    }
-    catch (const RunError &e)
-    {
-      // An inverted trial state or a failed linear solve: the step is retried with a smaller
-      // increment (and a fresh preconditioner).
-      failure = e.what();
-    }
-    displacement = start;
-    return false;
-  }
-
-  std::vector<NewtonRecord> SolidMechanics::ramp(const std::function<void(const std::string &)> &report,
-                                                 const std::function<void(double)>             &progress)
-  {
-    std::vector<NewtonRecord> records;
-    const double              nominal = 1.0 / parameters.load_steps, largest = growth_limit * nominal;
-    double                    load = 0, step = nominal;
-    unsigned int              halvings = 0, successes = 0;
-    const auto history = [](const NewtonRecord &r) {
-      std::ostringstream line;
-      line << "|R|";
-      for (double v : r.residuals)
-        line << " " << v;
-      return line.str();
-    };
-    while (load < 1 - 1e-12)
-    {
-      NewtonRecord record{std::min(1.0, load + step), {}, {}};
-      if (newton(record.load, record))
-      {
-        load = record.load;
-        std::ostringstream line;
-        line << "load " << load << ": " << record.residuals.size() - 1 << " Newton iterations, " << history(record)
-             << ", GMRES";
-        for (unsigned int k : record.linear_iterations)
-          line << " " << k;
-        report(line.str());
-        records.push_back(record);
-        if (progress)
-          progress(load);
-        // Two easy steps in a row (at most 5 iterations) let the step double, up to the limit.
-        if (++successes >= 2 && step < largest && record.residuals.size() <= 6)
-          step = std::min(largest, 2 * step), successes = 0;
-        continue;
-      }
-      successes = 0;
-      if (++halvings > parameters.max_step_halvings)
-        throw RunError("mechanics: Newton did not converge at load factor " + std::to_string(record.load) +
-                       " after " + std::to_string(parameters.max_step_halvings) + " halvings of the load step");
-      step /= 2;
-      report("load " + std::to_string(record.load) + ": " + history(record));
-      report("load " + std::to_string(record.load) + ": Newton failed (" + why_newton_failed() +
-             "), load step halved to " + std::to_string(step));
-    }
+    displacement += increment;
     ghosted = displacement;
-    return records;
   }
 
-  std::string SolidMechanics::why_newton_failed()
+  void SolidMechanics::restore(const dealii::PETScWrappers::MPI::Vector &d)
   {
-    const std::string why = failure.empty() ? "no convergence in " +
-                                                std::to_string(parameters.max_newton_iterations) + " iterations"
-                                            : failure;
-    failure.clear();
-    return why;
+    displacement = d;
+    ghosted      = displacement;
   }
 
   void SolidMechanics::start_time_stepping(double step)
   {
     dt       = step;
-    linear->reuse_factorisation(true);
     previous = displacement;
     older    = displacement;
     ghosted_previous.reinit(owned(), relevant(), comm);
     ghosted_older.reinit(owned(), relevant(), comm);
     ghosted_previous = previous;
     ghosted_older    = older;
-    steps_taken      = 0;
-    step_reference   = 0;
-  }
-
-  NewtonRecord SolidMechanics::solve_step()
-  {
-    if (!(dt > 0))
-      throw RunError("SolidMechanics::solve_step: start_time_stepping first");
-    NewtonRecord record{1.0, {}, {}};
-    // The previous displacement (or the last iterate of this step) is the initial guess; with
-    // d^n - d^{n-1} it would extrapolate, but a guess past the true state can invert cells in
-    // the fast phases.
-    if (!newton(1.0, record))
-      throw RunError("mechanics: Newton did not converge in time step " + std::to_string(steps_taken + 1) + " (" +
-                     why_newton_failed() + ")");
-    ghosted = displacement;
-    return record;
   }
 
   void SolidMechanics::accept_step()
   {
-    ++steps_taken;
-    step_reference   = 0;
     older            = previous;
     previous         = displacement;
     ghosted_previous = previous;

@@ -1,8 +1,10 @@
 #pragma once
 
 #include "block_linear_solver.h"
+#include "cell_matrix.h"
 #include "dealii_mesh.h"
 #include "material_laws.h"
+#include "newton_solver.h"
 #include "reference_cells.h"
 #include "simplex_space.h"
 #include "tet_mesh.h"
@@ -52,21 +54,12 @@ namespace heart::mechanics
     BlockLinearSolver::Method linear_solver = BlockLinearSolver::Method::direct;
   };
 
-  /// Newton's history of one load step.
-  struct NewtonRecord
-  {
-    double                    load;
-    std::vector<double>       residuals;          ///< ‖R‖ before each iteration and at the end
-    std::vector<unsigned int> linear_iterations;
-  };
-
-
   /// Quasi-static nonlinear elasticity of the heart wall in the reference configuration
   /// (reference paper sec. 2.4, appendix A; Land et al. 2015): P1 or P2 tetrahedra, the
   /// Guccione law (blended with neo-Hookean by c_buf where given, neo-Hookean in the ring and
   /// the aorta), follower pressure loads, active stress along the fibres, clamped boundaries.
-  /// Newton's method with the exact tangent; GMRES + GAMG with the rigid-body modes.
-  class SolidMechanics
+  /// The block assembles its residual and exact tangent into the system SolidDriver hands it.
+  class SolidMechanics : public NonlinearBlock
   {
   public:
     SolidMechanics(MPI_Comm comm, const SolidParameters &parameters, Timers &timers);
@@ -75,23 +68,30 @@ namespace heart::mechanics
     void create_from_mesh(const TetMesh &mesh, const std::array<PointField, 3> &frame, const PointField &c_buf);
     void setup();
 
-    /// Ramps the loads (pressures, active tension) from 0 to their full values in load steps;
-    /// a load step whose Newton iteration fails is halved (at most max_step_halvings times),
-    /// which is logged through `report`. Returns one record per accepted step.
-    /// `progress` (if given) gets the load factor after every accepted step.
-    std::vector<NewtonRecord> ramp(const std::function<void(const std::string &)> &report,
-                                   const std::function<void(double)>             &progress = {});
+    /// The load factor of the pressures and the uniform active tension (the ramp's).
+    void set_load(double factor) { load = factor; }
+    double assemble(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian) override;
+    void   update(const dealii::PETScWrappers::MPI::Vector &increment) override;
+    double solution_norm() const override { return displacement.l2_norm(); }
+    /// The displacement (owned DoFs): a failed Newton attempt puts the saved one back.
+    const dealii::PETScWrappers::MPI::Vector &state() const { return displacement; }
+    void                                      restore(const dealii::PETScWrappers::MPI::Vector &d);
 
-    /// Elastodynamics from the current (equilibrium) state at rest: d^{n-1} = d^n = d, steps of dt.
+    /// Elastodynamics from the current (equilibrium) state at rest: d^{n-1} = d^n = d, steps of
+    /// dt, of the reference paper's eq. (fsi-time-discrete), solid part, with ρ_s as the
+    /// inertia (the paper prints ρ_f there by mistake): ρ_s (d^{n+1} - 2 d^n + d^{n-1}) / Δt² -
+    /// div P(d^{n+1}) = 0, the epicardial springs with the dampers C (d^{n+1} - d^n) / Δt.
     void start_time_stepping(double dt);
-    /// Solves one step of the reference paper's eq. (fsi-time-discrete), solid part, with ρ_s
-    /// as the inertia (the paper prints ρ_f there by mistake): ρ_s (d^{n+1} - 2 d^n + d^{n-1}) /
-    /// Δt² - div P(d^{n+1}) = 0, the epicardial springs with the dampers C (d^{n+1} - d^n) / Δt,
-    /// the current loads. It may be called again in the same step (a new cavity pressure);
-    /// accept_step() then ends the step. A Newton iteration that does not converge is an error
-    /// naming the step.
-    NewtonRecord solve_step();
-    void         accept_step();
+    /// d^{n+1} becomes d^n.
+    void accept_step();
+    bool time_stepping() const { return dt > 0; }
+
+    /// The system's layout: the cells' DoFs (cell after cell), the owned nodes' coordinates
+    /// (the rigid-body modes of AMG) and an owned vector.
+    const std::vector<dealii::types::global_dof_index> &cell_dofs() const { return reference.all_dofs(); }
+    unsigned int                                        dofs_per_cell() const { return fe().n_dofs_per_cell(); }
+    const std::vector<Point<3>>                        &owned_nodes() const { return nodes; }
+    dealii::PETScWrappers::MPI::Vector                  owned_vector() const { return space->owned_vector(); }
     /// The follower pressure on boundary `id` [Pa] from now on (the cavity coupling).
     void set_pressure(unsigned int id, double p);
     /// The active tension field T_act^{n+1} [Pa] and active stiffness K_act [Pa] per mesh vertex
@@ -144,10 +144,8 @@ namespace heart::mechanics
     const dealii::IndexSet      &relevant() const { return space->relevant(); }
     /// The fibre frame and c_buf at a point (unit coordinates) of a mesh cell.
     void material_point(std::size_t coarse, const Point<3> &unit, Frame &local, double &buffer) const;
-    /// Residual (and, with a matrix, the tangent) at the current displacement and load factor.
-    double assemble(double load, bool with_tangent);
     /// The volume terms of reference cell k: elasticity, active stress, inertia.
-    void   assemble_cell(unsigned int k, double load, bool with_tangent, dealii::FullMatrix<double> &K,
+    void   assemble_cell(unsigned int k, bool with_tangent, dealii::FullMatrix<double> &K,
                          dealii::Vector<double> &R);
     /// The inertia of reference cell k (time steps only), from the cell's d, d^n, d^{n-1}.
     void add_inertia(unsigned int k, bool with_tangent, dealii::FullMatrix<double> &K, dealii::Vector<double> &R) const;
@@ -169,13 +167,7 @@ namespace heart::mechanics
                         dealii::Vector<double> &R) const;
     /// ∫ (t I + (n - t) N⊗N) N_a N_b dA over a face, as a DoF matrix.
     dealii::FullMatrix<double> face_matrix(const ReferenceFace &face, double n, double t) const;
-    /// Newton at a fixed load; false (and d restored) if it does not converge.
-    bool newton(double load, NewtonRecord &record);
     void find_loaded_faces();
-    /// Why the last Newton attempt failed (and forgets it).
-    std::string why_newton_failed();
-    /// A load step grows to at most this many nominal steps (1 / Load steps).
-    static constexpr double growth_limit = 2;
 
     MPI_Comm                                             comm;
     SolidParameters                                      parameters;
@@ -187,17 +179,15 @@ namespace heart::mechanics
     Guccione                                             guccione;
     NeoHookean                                           ring_law, aorta_law;
     BlendedLaw                                           blend; ///< Guccione and the ring's law, by c_buf
-    std::unique_ptr<BlockLinearSolver>                   linear;
     std::vector<PetscInt>                                fixed;
-    std::string                                          failure;  ///< why the last Newton attempt failed
+    std::vector<Point<3>>                                nodes;    ///< of the owned DoF triples
+    double                                               load = 1;
     std::string                                          inverted; ///< first inverted point of this assembly
     std::vector<Point<3>>                                tracked;
     std::vector<LocatedPoint>                            located;
-    dealii::PETScWrappers::MPI::Vector                   displacement, ghosted, residual, increment;
+    dealii::PETScWrappers::MPI::Vector                   displacement, ghosted;
     /// Elastodynamics: step length (0: quasi-static), d^n and d^{n-1} (owned and ghosted).
     double                                               dt = 0;
-    long                                                 steps_taken = 0;
-    double                                               step_reference = 0; ///< the step's largest first residual
     dealii::PETScWrappers::MPI::Vector                   previous, older, ghosted_previous, ghosted_older;
     std::vector<double>                                  vertex_tension, vertex_stiffness;
     ReferenceCells                                       reference;

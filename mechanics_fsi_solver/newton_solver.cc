@@ -1,0 +1,68 @@
+#include "newton_solver.h"
+
+#include <sstream>
+
+namespace heart::mechanics
+{
+  std::string NewtonRecord::history() const
+  {
+    std::ostringstream line;
+    line << "|R|";
+    for (const double r : residuals)
+      line << " " << r;
+    line << ", GMRES";
+    for (const unsigned int k : linear_iterations)
+      line << " " << k;
+    return line.str();
+  }
+
+  NewtonSolver::NewtonSolver(NonlinearBlock &block, CellMatrix &jacobian, LinearSolver &linear,
+                             const dealii::PETScWrappers::MPI::Vector &layout, const NewtonSettings &settings,
+                             Timers &timers)
+    : block(block)
+    , jacobian(jacobian)
+    , linear(linear)
+    , s(settings)
+    , timers(timers)
+    , residual(layout)
+    , increment(layout)
+  {}
+
+  NewtonRecord NewtonSolver::solve(double &reference, const std::function<bool(unsigned int)> &rebuild)
+  {
+    NewtonRecord record;
+    double       last_increment = 0;
+    for (unsigned int it = 0; it <= s.max_iterations; ++it)
+    {
+      const bool with_jacobian = s.jacobian_with_residual || it == 0;
+      const double norm = block.assemble(residual, with_jacobian ? &jacobian : nullptr);
+      record.residuals.push_back(norm);
+      if (it == 0)
+        reference = std::max(reference, norm);
+      if ((it > 0 || !s.at_least_one_solve) &&
+          (norm <= s.tolerance * reference || norm == 0 ||
+           (it > 0 && last_increment <= s.increment_tolerance * block.solution_norm())))
+      {
+        record.converged = true;
+        return record;
+      }
+      if (it == s.max_iterations)
+        break;
+      if (!with_jacobian)
+        block.assemble(residual, &jacobian);
+      residual *= -1;
+      {
+        Timers::Scope scope(timers.section(s.timer));
+        record.linear_iterations.push_back(linear.solve(residual, increment, s.linear_tolerance, rebuild(it)));
+      }
+      block.update(increment);
+      last_increment = increment.l2_norm();
+      if (s.linear)
+      {
+        record.converged = true;
+        return record;
+      }
+    }
+    return record;
+  }
+} // namespace heart::mechanics

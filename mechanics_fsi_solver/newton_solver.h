@@ -1,0 +1,99 @@
+#pragma once
+
+#include "cell_matrix.h"
+#include "timers.h"
+
+#include <deal.II/lac/petsc_vector.h>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace heart::mechanics
+{
+  /// A field block as Newton sees it: the solid, the fluid, and (later) both in one system.
+  /// The block holds its state and constraints and assembles into a system it is handed.
+  class NonlinearBlock
+  {
+  public:
+    virtual ~NonlinearBlock() = default;
+    /// The residual (and, with a matrix, the Jacobian) at the current iterate; the rows of
+    /// constrained DoFs are zero (in the matrix, CellMatrix::finish). Returns |R|. An inverted
+    /// element or a non-finite value throws a RunError naming where.
+    virtual double assemble(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian) = 0;
+    /// x += δ.
+    virtual void   update(const dealii::PETScWrappers::MPI::Vector &increment) = 0;
+    virtual double solution_norm() const = 0;
+  };
+
+  /// The linear solver of a block's system (its preconditioner knows the block's structure).
+  class LinearSolver
+  {
+  public:
+    virtual ~LinearSolver() = default;
+    /// Solves A x = b to the relative tolerance, rebuilding the preconditioner when asked; a
+    /// solve that does not converge throws. Returns the iterations.
+    virtual unsigned int solve(const dealii::PETScWrappers::MPI::Vector &b, dealii::PETScWrappers::MPI::Vector &x,
+                               double relative_tolerance, bool rebuild_preconditioner) = 0;
+    virtual unsigned int n_preconditioner_setups() const = 0;
+  };
+
+  /// Newton's history of one solve.
+  struct NewtonRecord
+  {
+    double                    load = 1; ///< the load factor (ramps)
+    std::vector<double>       residuals;          ///< |R| before each iteration and at the end
+    std::vector<unsigned int> linear_iterations;
+    bool                      converged = false;
+
+    unsigned int iterations() const { return unsigned(linear_iterations.size()); }
+    /// "|R| r0 r1 ... , GMRES k0 k1 ..." for the log and error messages.
+    std::string history() const;
+  };
+
+  struct NewtonSettings
+  {
+    unsigned int max_iterations      = 25;
+    double       tolerance           = 1e-9;  ///< on |R|, relative to the reference residual
+    /// Or converged when the last increment is below this fraction of |x|: a residual that
+    /// starts at round-off cannot shrink by the relative tolerance.
+    double       increment_tolerance = 1e-10;
+    double       linear_tolerance    = 1e-8;
+    /// The problem is linear (the semi-implicit fluid): one solve, no check after it.
+    bool         linear              = false;
+    /// Assemble the Jacobian with every residual (the solid: its tangent costs little more than
+    /// its residual), or only once the residual shows another iteration is needed (the fluid:
+    /// a converged step then skips a Jacobian).
+    bool         jacobian_with_residual = true;
+    /// At least one solve, even when the first residual already meets the tolerance (a time
+    /// step whose reference residual is an earlier, larger one).
+    bool         at_least_one_solve  = true;
+    std::string  timer               = "linear solve";
+  };
+
+  /// Newton's method on one block's system: the driver owns the matrix, the vectors and the
+  /// linear solver; the block assembles into them.
+  class NewtonSolver
+  {
+  public:
+    NewtonSolver(NonlinearBlock &block, CellMatrix &jacobian, LinearSolver &linear,
+                 const dealii::PETScWrappers::MPI::Vector &layout, const NewtonSettings &settings, Timers &timers);
+
+    /// Iterates from the block's current state until |R| <= tolerance * max(reference, |R_0|);
+    /// `reference` is updated (a time step's cavity iterations keep it across solves).
+    /// `rebuild(it)` says whether solve `it` rebuilds the preconditioner. A RunError of the
+    /// block or the linear solver propagates; no convergence is a record with converged false
+    /// (the caller reduces the step or stops, naming it).
+    NewtonRecord solve(double &reference, const std::function<bool(unsigned int)> &rebuild);
+
+    const NewtonSettings &settings() const { return s; }
+
+  private:
+    NonlinearBlock                    &block;
+    CellMatrix                        &jacobian;
+    LinearSolver                      &linear;
+    NewtonSettings                     s;
+    Timers                            &timers;
+    dealii::PETScWrappers::MPI::Vector residual, increment;
+  };
+} // namespace heart::mechanics

@@ -1,0 +1,137 @@
+#include "solid_driver.h"
+
+#include "errors.h"
+
+#include <algorithm>
+#include <sstream>
+
+namespace heart::mechanics
+{
+  namespace
+  {
+    NewtonSettings settings(const SolidParameters &p)
+    {
+      NewtonSettings s;
+      s.max_iterations      = p.max_newton_iterations;
+      s.tolerance           = p.newton_tolerance;
+      s.increment_tolerance = p.increment_tolerance;
+      s.linear_tolerance    = p.linear_tolerance;
+      return s;
+    }
+  } // namespace
+
+  SolidDriver::SolidDriver(MPI_Comm comm, SolidMechanics &solid, const SolidParameters &parameters, Timers &timers)
+    : solid(solid)
+    , p(parameters)
+    , tangent(comm, solid.state().locally_owned_elements(), solid.cell_dofs(), solid.dofs_per_cell(), 3)
+    , linear(comm, tangent, solid.owned_nodes(), parameters.linear_solver)
+    , newton(solid, tangent, linear, solid.owned_vector(), settings(parameters), timers)
+  {}
+
+  bool SolidDriver::attempt(NewtonRecord &record, bool in_step)
+  {
+    const dealii::PETScWrappers::MPI::Vector start = solid.state();
+    // In a time step the cavity iterations re-solve d^{n+1} for pressures ever closer to each
+    // other: their first residuals shrink with the pressure change. The tolerance is relative
+    // to the step's largest first residual, not to each one (which would ask for round-off),
+    // and each solve makes at least one iteration, so that V(p) follows every new p. A new load
+    // step or time step refreshes the preconditioner; the cavity iterations within a time step
+    // keep it (their tangents differ only by the pressure change).
+    const bool first_of_step = step_reference == 0;
+    double     reference     = in_step ? step_reference : 0.0;
+    try
+    {
+      const double load = record.load;
+      record            = newton.solve(reference, [&](unsigned int it) { return it == 0 && (!in_step || first_of_step); });
+      record.load       = load;
+      if (in_step)
+        step_reference = reference;
+      if (record.converged)
+        return true;
+    }
+    catch (const RunError &e)
+    {
+      // An inverted trial state or a failed linear solve: the step is retried with a smaller
+      // increment (and a fresh preconditioner).
+      failure = e.what();
+    }
+    solid.restore(start);
+    return false;
+  }
+
+  std::vector<NewtonRecord> SolidDriver::ramp(const std::function<void(const std::string &)> &report,
+                                              const std::function<void(double)>             &progress)
+  {
+    std::vector<NewtonRecord> records;
+    const double              nominal = 1.0 / p.load_steps, largest = growth_limit * nominal;
+    double                    load = 0, step = nominal;
+    unsigned int              halvings = 0, successes = 0;
+    while (load < 1 - 1e-12)
+    {
+      NewtonRecord record;
+      record.load = std::min(1.0, load + step);
+      solid.set_load(record.load);
+      if (attempt(record, false))
+      {
+        load = record.load;
+        std::ostringstream line;
+        line << "load " << load << ": " << record.iterations() << " Newton iterations, " << record.history();
+        report(line.str());
+        records.push_back(record);
+        if (progress)
+          progress(load);
+        // Two easy steps in a row (at most 5 iterations) let the step double, up to the limit.
+        if (++successes >= 2 && step < largest && record.residuals.size() <= 6)
+          step = std::min(largest, 2 * step), successes = 0;
+        continue;
+      }
+      successes = 0;
+      if (++halvings > p.max_step_halvings)
+        throw RunError("mechanics: Newton did not converge at load factor " + std::to_string(record.load) +
+                       " after " + std::to_string(p.max_step_halvings) + " halvings of the load step");
+      step /= 2;
+      report("load " + std::to_string(record.load) + ": " + record.history());
+      report("load " + std::to_string(record.load) + ": Newton failed (" + why_failed() +
+             "), load step halved to " + std::to_string(step));
+    }
+    solid.set_load(1);
+    return records;
+  }
+
+  std::string SolidDriver::why_failed()
+  {
+    const std::string why =
+      failure.empty() ? "no convergence in " + std::to_string(p.max_newton_iterations) + " iterations" : failure;
+    failure.clear();
+    return why;
+  }
+
+  void SolidDriver::start_time_stepping(double dt)
+  {
+    solid.start_time_stepping(dt);
+    linear.reuse_factorisation(true);
+    steps_taken    = 0;
+    step_reference = 0;
+  }
+
+  NewtonRecord SolidDriver::solve_step()
+  {
+    if (!solid.time_stepping())
+      throw RunError("SolidDriver::solve_step: start_time_stepping first");
+    // The previous displacement (or the last iterate of this step) is the initial guess; with
+    // d^n - d^{n-1} it would extrapolate, but a guess past the true state can invert cells in
+    // the fast phases.
+    NewtonRecord record;
+    if (!attempt(record, true))
+      throw RunError("mechanics: Newton did not converge in time step " + std::to_string(steps_taken + 1) + " (" +
+                     why_failed() + ")");
+    return record;
+  }
+
+  void SolidDriver::accept_step()
+  {
+    solid.accept_step();
+    ++steps_taken;
+    step_reference = 0;
+  }
+} // namespace heart::mechanics
