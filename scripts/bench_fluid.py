@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Work against precision of the fluid block (docs/fluid.md), three ladders:
 
-- dfg: Schäfer-Turek 3D-1Z (configs/cfd_dfg_3d1z.prm) over mesh sizes, with both time schemes:
+- dfg: Schäfer-Turek 3D-1Z (configs/cfd_dfg_3d1z.prm) over mesh sizes, with both time schemes
+  and both velocity preconditioners, and the semi-implicit scheme without the grad-div term:
   c_D, c_L and delta p against the reference values, GMRES iterations per Newton step, wall time.
 - womersley: configs/cfd_womersley.prm over h (and over dt on one mesh): L2 and nodal velocity
   errors and the flow-rate error at t = 0.1 s, with the observed orders.
@@ -28,7 +29,7 @@ C_D, C_L, DELTA_P = 6.18533, 0.009401, 0.171007  # Braack & Richter 2006; Bayrak
 LADDERS = {
     "quick": {"dfg": [(0.08, 0.02), (0.06, 0.015), (0.04, 0.01)], "womersley_h": [0.0015, 0.001, 0.0007],
               "womersley_dt": [4e-3, 2e-3, 1e-3], "speed_h": 0.0004},
-    "full": {"dfg": [(0.08, 0.02), (0.06, 0.015), (0.04, 0.01), (0.04, 0.006), (0.04, 0.004)], "womersley_h": [0.0015, 0.001, 0.0007, 0.0005],
+    "full": {"dfg": [(0.08, 0.02), (0.06, 0.015), (0.04, 0.01), (0.03, 0.008), (0.02, 0.006)], "womersley_h": [0.0015, 0.001, 0.0007, 0.0005],
              "womersley_dt": [4e-3, 2e-3, 1e-3, 5e-4], "speed_h": 0.00035},
 }
 
@@ -66,29 +67,34 @@ def result(root, name):
     return s
 
 
+DFG_RUNS = [("newton", "ilu", 1), ("newton", "amg", 1), ("semi-implicit", "ilu", 1), ("semi-implicit", "amg", 1),
+            ("semi-implicit", "ilu", 0)]  # (time scheme, velocity preconditioner, grad-div scale)
+
+
 def dfg(sizes, root):
     rows = []
     for h, h_obstacle in sizes:
-        for scheme in ("newton", "semi-implicit"):
-            for velocity in ("ilu", "amg"):
-                name = f"dfg_h{h}_{h_obstacle}_{scheme}_{velocity}"
-                scene = variant("cfd_dfg_3d1z.prm", name, root, root / f"dfg_{h}_{h_obstacle}", h,
-                                [(r"set Time scheme\s*=.*", f"set Time scheme = {scheme}"),
-                                 (r"set Velocity preconditioner\s*=.*", f"set Velocity preconditioner = {velocity}")],
-                                h_obstacle)
-                if not launch(scene, root):
-                    continue
-                s = result(root, name)
-                row = {"h_m": h, "h_obstacle_m": h_obstacle, "scheme": scheme, "velocity_pc": velocity, "vertices": int(s["fluid_vertices"]),
-                       "c_D": s["c_D"], "c_D_error_percent": 100 * abs(s["c_D"] - C_D) / C_D, "c_L": s["c_L"],
-                       "c_L_error_percent": 100 * abs(s["c_L"] - C_L) / C_L, "delta_p_Pa": s["delta_p_Pa"],
-                       "delta_p_error_percent": 100 * abs(s["delta_p_Pa"] - DELTA_P) / DELTA_P,
-                       "newton_per_step": s["newton_iterations_per_step"],
-                       "gmres_per_newton": s["gmres_iterations_per_newton"], "wall_s": s["wall_s"],
-                       "assembly_s": s["assembly_s"], "solve_s": s["solve_s"]}
-                rows.append(row)
-                print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in row.items()),
-                      flush=True)
+        for scheme, velocity, grad_div in DFG_RUNS:
+            name = f"dfg_h{h}_{h_obstacle}_{scheme}_{velocity}_graddiv{grad_div}"
+            scene = variant("cfd_dfg_3d1z.prm", name, root, root / f"dfg_{h}_{h_obstacle}", h,
+                            [(r"set Time scheme\s*=.*", f"set Time scheme = {scheme}"),
+                             (r"set Velocity preconditioner\s*=.*", f"set Velocity preconditioner = {velocity}"),
+                             (r"set Grad-div scale\s*=.*", f"set Grad-div scale = {grad_div}")],
+                            h_obstacle)
+            if not launch(scene, root):
+                continue
+            s = result(root, name)
+            row = {"h_m": h, "h_obstacle_m": h_obstacle, "scheme": scheme, "velocity_pc": velocity,
+                   "grad_div_scale": grad_div, "vertices": int(s["fluid_vertices"]),
+                   "c_D": s["c_D"], "c_D_error_percent": 100 * abs(s["c_D"] - C_D) / C_D, "c_L": s["c_L"],
+                   "c_L_error_percent": 100 * abs(s["c_L"] - C_L) / C_L, "delta_p_Pa": s["delta_p_Pa"],
+                   "delta_p_error_percent": 100 * abs(s["delta_p_Pa"] - DELTA_P) / DELTA_P,
+                   "newton_per_step": s["newton_iterations_per_step"],
+                   "gmres_per_newton": s["gmres_iterations_per_newton"], "wall_s": s["wall_s"],
+                   "assembly_s": s["assembly_s"], "solve_s": s["solve_s"]}
+            rows.append(row)
+            print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in row.items()),
+                  flush=True)
     return rows
 
 
@@ -180,10 +186,10 @@ def plot_dfg(rows, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(7, 5))
-    for k, (scheme, velocity) in enumerate([(s, v) for s in ("newton", "semi-implicit") for v in ("ilu", "amg")]):
-        points = [r for r in rows if r["scheme"] == scheme and r["velocity_pc"] == velocity]
-        ax.loglog([r["wall_s"] for r in points], [r["c_D_error_percent"] for r in points], "os^v"[k] + "-",
-                  label=f"{scheme}, {velocity} on F")
+    for k, (scheme, velocity, grad_div) in enumerate(DFG_RUNS):
+        points = [r for r in rows if (r["scheme"], r["velocity_pc"], r["grad_div_scale"]) == (scheme, velocity, grad_div)]
+        ax.loglog([r["wall_s"] for r in points], [r["c_D_error_percent"] for r in points], "os^vD"[k] + "-",
+                  label=f"{scheme}, {velocity} on F" + ("" if grad_div else ", no grad-div"))
         for r in points:
             ax.annotate(f"{r['vertices'] // 1000} k", (r["wall_s"], r["c_D_error_percent"]), fontsize=7,
                         xytext=(4, 2), textcoords="offset points")

@@ -21,6 +21,9 @@ namespace heart::mechanics
                       "symmetric: 2 mu eps(u):eps(v), the paper's stress. laplacian: mu grad u:grad v (exact "
                       "natural condition of developed pipe flow on Neumann sections).");
     prm.declare_entry("Inverse estimate constant", "30", Double(1, 1e4), "C_I of tau_M (docs/fluid.md).");
+    prm.declare_entry("Grad-div scale", "1", Double(0, 100),
+                      "gamma of tau_C = gamma / (tau_M tr G), the grad-div term's coefficient: 1 is the "
+                      "paper's VMS-LES; 0 turns the term off (docs/fluid.md: its effect on the DFG drag).");
     prm.declare_entry("Wall boundaries", "20", Anything(), "No-slip ids, u = u_ALE (comma-separated).");
     prm.declare_entry("Velocity boundaries", "", Anything(), "Ids with a prescribed velocity.");
     prm.declare_entry("Velocity function", "0; 0; 0", Anything(),
@@ -71,6 +74,7 @@ namespace heart::mechanics
     p.element.density   = prm.get_double("Density");
     p.element.viscosity = prm.get_double("Viscosity");
     p.element.c_inverse = prm.get_double("Inverse estimate constant");
+    p.element.grad_div_scale = prm.get_double("Grad-div scale");
     p.element.dt        = time_step;
     p.element.symmetric_stress = prm.get("Viscous form") == "symmetric";
     p.element.newton    = prm.get("Time scheme") == "newton";

@@ -91,7 +91,7 @@ namespace heart::mechanics
     }
     Tau t;
     t.momentum   = 1 / std::sqrt(4 / (p.dt * p.dt) + aGa + p.c_inverse * nu * nu * GG);
-    t.continuity = 1 / (t.momentum * trace);
+    t.continuity = p.grad_div_scale / (t.momentum * trace);
     return t;
   }
 

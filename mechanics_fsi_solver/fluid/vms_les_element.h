@@ -28,6 +28,9 @@ namespace heart::mechanics
       double dt        = 2e-4;   ///< [s]
       /// C_I of τ_M for linear elements: 30 (LifeV, Forti & Dedè 2015's code; FEniCS solvers).
       double c_inverse = 30;
+      /// A factor on τ_C, the grad-div (LSIC) term's coefficient: 1 is the model of Bazilevs
+      /// et al. 2007 and the reference paper; docs/fluid.md measures what it does to the DFG drag.
+      double grad_div_scale = 1;
       /// Newton: the advecting velocity and the fine scales' first factor are the unknown
       /// (the Jacobian differentiates them). Semi-implicit: they are the extrapolated state,
       /// held fixed, and the element is linear in the unknown.
@@ -71,8 +74,8 @@ namespace heart::mechanics
                     std::array<Tau, 4> *tau_out = nullptr) const;
 
     /// τ_M and τ_C at a point with advecting velocity a (kinematic form of Bazilevs 2007):
-    /// τ_M = (4/Δt² + a·G a + C_I ν² G:G)^(-1/2), τ_C = 1/(τ_M tr G), with G the element metric
-    /// (see metric()).
+    /// τ_M = (4/Δt² + a·G a + C_I ν² G:G)^(-1/2), τ_C = γ/(τ_M tr G), with G the element metric
+    /// (see metric()) and γ the Grad-div scale.
     Tau stabilisation(const std::array<std::array<double, 3>, 3> &G, const std::array<double, 3> &a) const;
 
     /// The metric G = (∂ξ/∂x)ᵀ(∂ξ/∂x) of the map from the unit simplex, averaged over the four
