@@ -577,8 +577,13 @@ namespace heart::mechanics
     const std::string file = folder + "/fluid.msh";
     if (!std::filesystem::exists(file))
       throw InputError(context.scene.file, "Case/Folder", folder, "has no fluid.msh (a fluid case, docs/geometry.md)");
-    Summary summary;
-    FlowDriver(context, fluid, read_mesh(file, {})).run(summary);
+    Summary                     summary;
+    std::unique_ptr<FlowDriver> driver;
+    {
+      Timers::Scope scope(context.timers.section("fluid set-up (mesh, DoFs, matrix pattern)"));
+      driver = std::make_unique<FlowDriver>(context, fluid, read_mesh(file, {}));
+    }
+    driver->run(summary);
     if (!context.logger.is_root())
       return;
     summary.add("scene", context.scene.name);

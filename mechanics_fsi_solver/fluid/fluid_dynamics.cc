@@ -53,6 +53,7 @@ namespace heart::mechanics
     ghosted      = space.ghosted_vector();
     old          = space.ghosted_vector();
     extrapolated = space.ghosted_vector();
+    gather(ghosted, gathered_u);
     displacement.assign(4 * cells.size(), dealii::Tensor<1, 3>());
     mesh_velocity.assign(4 * cells.size(), dealii::Tensor<1, 3>());
     velocity.initialize("x,y,z,t", p.velocity_function, {}, true);
@@ -177,6 +178,7 @@ namespace heart::mechanics
     }
     u.compress(dealii::VectorOperation::insert);
     ghosted = u;
+    gather(ghosted, gathered_u);
     old     = ghosted;
   }
 
@@ -224,6 +226,7 @@ namespace heart::mechanics
     }
     u.compress(dealii::VectorOperation::insert);
     ghosted = u;
+    gather(ghosted, gathered_u);
     for (auto &[id, f] : pressures)
     {
       f->set_time(t);
@@ -284,7 +287,6 @@ namespace heart::mechanics
                                           bool constrain)
   {
     Timers::Scope scope(timers.section(jacobian ? "fluid assembly (residual + Jacobian)" : "fluid assembly (residual)"));
-    gather(ghosted, gathered_u);
     gather(old, gathered_old);
     gather(extrapolated, gathered_w);
     residual = 0;
@@ -347,6 +349,7 @@ namespace heart::mechanics
   {
     u += increment;
     ghosted = u;
+    gather(ghosted, gathered_u);
   }
 
   void FluidDynamics::accept_step() { old = ghosted; }
@@ -361,7 +364,7 @@ namespace heart::mechanics
         // P1: the face mean of u - u_ALE is the mean of its vertices' values.
         for (const unsigned int v : face.vertex)
           for (unsigned int c = 0; c < 3; ++c)
-            flow += n[c] / 3 * (ghosted(dofs[16 * face.cell + 4 * v + c]) - mesh_velocity[4 * face.cell + v][c]);
+            flow += n[c] / 3 * (value(face.cell, 4 * v + c) - mesh_velocity[4 * face.cell + v][c]);
       }
     return dealii::Utilities::MPI::sum(flow, space.comm());
   }
@@ -375,7 +378,7 @@ namespace heart::mechanics
         const auto   n = area_normal(face, vertices(face.cell));
         const double a = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
         for (const unsigned int v : face.vertex)
-          integral += a / 3 * ghosted(dofs[16 * face.cell + 4 * v + 3]);
+          integral += a / 3 * value(face.cell, 4 * v + 3);
         area += a;
       }
     return dealii::Utilities::MPI::sum(integral, space.comm()) / dealii::Utilities::MPI::sum(area, space.comm());
@@ -432,13 +435,13 @@ namespace heart::mechanics
         {
           double uh = 0;
           for (unsigned int v = 0; v < 4; ++v)
-            uh += lambda[q][v] * ghosted(dofs[16 * k + 4 * v + c]);
+            uh += lambda[q][v] * value(k, 4 * v + c);
           squared += volume / 4 * std::pow(uh - exact.value(point, c), 2);
         }
       }
       for (unsigned int v = 0; v < 4; ++v)
         for (unsigned int c = 0; c < 3; ++c)
-          largest = std::max(largest, std::abs(ghosted(dofs[16 * k + 4 * v + c]) -
+          largest = std::max(largest, std::abs(value(k, 4 * v + c) -
                                                exact.value(dealii::Point<3>(x[v][0], x[v][1], x[v][2]), c)));
     }
     return {std::sqrt(dealii::Utilities::MPI::sum(squared, space.comm())),
@@ -459,7 +462,7 @@ namespace heart::mechanics
         const auto n = area_normal(face, x);
         for (const unsigned int v : face.vertex)
           for (unsigned int c = 0; c < 3; ++c)
-            flux += n[c] / 3 * ghosted(dofs[16 * k + 4 * v + c]);
+            flux += n[c] / 3 * value(k, 4 * v + c);
       }
       divergence += std::abs(flux);
       volume += VmsLesElement::volume(x);

@@ -84,6 +84,9 @@ namespace heart::mechanics
     /// Area normal of a face (outward, current configuration).
     std::array<double, 3> area_normal(const Face &face, const VmsLesElement::Vertices &x) const;
     void gather(const dealii::PETScWrappers::MPI::Vector &v, std::vector<double> &out) const;
+    /// DoF i (0..15) of cell k in the current iterate (plain array reads: the derived
+    /// quantities run every step, and PETSc element access costs a ghost-form lookup each).
+    double value(unsigned int k, unsigned int i) const { return gathered_u[positions[16 * k + i]]; }
     /// The residual with or without the Dirichlet rows zeroed.
     double assemble_residual(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian, bool constrain);
 
@@ -114,6 +117,7 @@ namespace heart::mechanics
     /// u (owned) and with ghosts; u^n and the extrapolated state, with ghosts.
     dealii::PETScWrappers::MPI::Vector u, ghosted, old, extrapolated;
     std::vector<dealii::types::global_dof_index> relevant_dofs;
+    /// u (kept current with every change of u), u^n and the extrapolated state, at the relevant DoFs.
     std::vector<double>                          gathered_u, gathered_old, gathered_w;
     /// d_ALE^{n+1} and u_ALE at each cell's vertices (cell k, vertex v at 4k + v); the mesh
     /// moves in this block's own assembly, so no deal.II mesh is moved.

@@ -196,6 +196,11 @@ namespace heart::mechanics
         agb[b]  = dot(a, g[b]);
         rwgb[b] = dot(rw, g[b]);
       }
+      if (!p.newton)
+      {
+        add_semi_implicit_point(N, g, agb, rwgb, t, dx, row);
+        continue;
+      }
       for (unsigned int e = 0; e < 4; ++e)
       {
         const Vec3 &ge = g[e];
@@ -241,6 +246,38 @@ namespace heart::mechanics
     if (K)
       add_constant_terms(g, volume, *K);
     return volume;
+  }
+
+  void VmsLesElement::add_semi_implicit_point(const double *N, const std::array<std::array<double, 3>, 4> &g,
+                                              const double *agb, const double *rwgb, const Tau &t, double dx,
+                                              Matrix &K) const
+  {
+    // The Newton terms with δa = δr_w = 0: a velocity column (e, d) has δr = m_e e_d with
+    // m_e = ρ (N_e/Δt + a·∇N_e), a pressure column δr = ∇N_e. The velocity block is then one
+    // scalar per node pair on the diagonal of its components, plus grad-div; computing that
+    // scalar once instead of per component pair is what makes this path cheap.
+    const double rho = p.density, tm = t.momentum, reynolds = tm * tm / rho;
+    for (unsigned int b = 0; b < 4; ++b)
+    {
+      const Vec3  &gb     = g[b];
+      const double stream = tm * agb[b] - reynolds * rwgb[b]; // the SUPG and Reynolds-stress weight
+      for (unsigned int e = 0; e < 4; ++e)
+      {
+        const Vec3  &ge = g[e];
+        const double m  = rho * (N[e] / p.dt + agb[e]);
+        const double diagonal = dx * (stream * m + N[b] * (m - tm * rwgb[e]));
+        const double graddiv  = dx * rho * t.continuity;
+        for (unsigned int c = 0; c < 3; ++c)
+        {
+          K[4 * b + c][4 * e + c] += diagonal;
+          for (unsigned int d = 0; d < 3; ++d)
+            K[4 * b + c][4 * e + d] += graddiv * gb[c] * ge[d];
+          K[4 * b + c][4 * e + 3] += dx * stream * ge[c];
+          K[4 * b + 3][4 * e + c] += dx * tm / rho * gb[c] * m;
+        }
+        K[4 * b + 3][4 * e + 3] += dx * tm / rho * dot(gb, ge);
+      }
+    }
   }
 
   void VmsLesElement::add_neumann_face(const std::array<unsigned int, 3> &face, const std::array<double, 3> &n_area,

@@ -93,6 +93,10 @@ namespace heart::mechanics
                           Matrix *K) const;
 
   private:
+    /// The semi-implicit Jacobian's terms at one point (weights dx, τ; a·∇N_b and r_w·∇N_b):
+    /// the Newton terms without the derivatives of the advecting state, which it holds fixed.
+    void add_semi_implicit_point(const double *N, const std::array<std::array<double, 3>, 4> &g, const double *agb,
+                                 const double *rwgb, const Tau &t, double dx, Matrix &K) const;
     /// The Jacobian's terms that do not vary over the element (viscous, pressure, divergence).
     void add_constant_terms(const std::array<std::array<double, 3>, 4> &gradients, double volume, Matrix &K) const;
 
