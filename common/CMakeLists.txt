@@ -13,6 +13,16 @@ target_include_directories(heart_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(heart_common coupling_lib heart_mesh)
 deal_ii_setup_target(heart_common)
 
+# The systems of the field blocks (mechanics_fsi_solver, ale_solver): the PETSc matrix of dense
+# cell blocks, Newton, and the AMG/LU solver of displacement fields.
+add_library(heart_system STATIC
+  block_linear_solver.cc
+  cell_matrix.cc
+  newton_solver.cc
+)
+target_link_libraries(heart_system heart_common)
+deal_ii_setup_target(heart_system)
+
 # Meshes, their tags, checks and files, and surface geometry: plain C++ (no deal.II) on gmsh's
 # reader and HDF5, so that every program and the fast unit tests can use it.
 find_library(GMSH_LIBRARY gmsh REQUIRED)

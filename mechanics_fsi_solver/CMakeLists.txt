@@ -1,12 +1,7 @@
 # mechanics_fsi_solver: one library per field block (solid/, fluid/) on the shared system
-# (the cell matrix and Newton), and the program with its couplings.
-add_library(block_system STATIC cell_matrix.cc newton_solver.cc)
-target_include_directories(block_system PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(block_system heart_common)
-deal_ii_setup_target(block_system)
+# (common/: the cell matrix, Newton, the displacement solver), and the program with its couplings.
 
 add_library(solid_mechanics STATIC
-  solid/block_linear_solver.cc
   solid/longitudinal_shortening.cc
   solid/material_laws.cc
   solid/reference_cells.cc
@@ -14,7 +9,7 @@ add_library(solid_mechanics STATIC
   solid/solid_mechanics.cc
 )
 target_include_directories(solid_mechanics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/solid)
-target_link_libraries(solid_mechanics block_system)
+target_link_libraries(solid_mechanics heart_system)
 deal_ii_setup_target(solid_mechanics)
 
 
@@ -31,7 +26,7 @@ add_library(fluid_dynamics STATIC
   fluid/womersley_flow.cc
 )
 target_include_directories(fluid_dynamics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fluid)
-target_link_libraries(fluid_dynamics block_system fluid_element)
+target_link_libraries(fluid_dynamics heart_system fluid_element)
 deal_ii_setup_target(fluid_dynamics)
 
 add_executable(mechanics_fsi_solver mechanics_fsi_solver.cc ep_link.cc cavity_link.cc)

@@ -24,7 +24,7 @@ namespace heart::mechanics
     : solid(solid)
     , p(parameters)
     , tangent(comm, solid.state().locally_owned_elements(), solid.cell_dofs(), solid.dofs_per_cell(), 3)
-    , linear(comm, tangent, solid.owned_nodes(), parameters.linear_solver)
+    , linear(comm, tangent, solid.owned_nodes(), parameters.linear_solver, "mechanics")
     , newton(solid, tangent, linear, solid.owned_vector(), settings(parameters), timers)
   {}
 

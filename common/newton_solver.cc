@@ -2,7 +2,7 @@
 
 #include <sstream>
 
-namespace heart::mechanics
+namespace heart
 {
   std::string NewtonRecord::history() const
   {
@@ -65,4 +65,4 @@ namespace heart::mechanics
     }
     return record;
   }
-} // namespace heart::mechanics
+} // namespace heart

@@ -4,7 +4,7 @@
 
 #include <algorithm>
 
-namespace heart::mechanics
+namespace heart
 {
   void check_petsc(PetscErrorCode code, const char *what)
   {
@@ -66,4 +66,4 @@ namespace heart::mechanics
       rhs(row) = 0;
     rhs.compress(dealii::VectorOperation::insert);
   }
-} // namespace heart::mechanics
+} // namespace heart

@@ -10,14 +10,16 @@
 
 #include <petscksp.h>
 
+#include <string>
 #include <vector>
 
-namespace heart::mechanics
+namespace heart
 {
-  /// The linear systems of the solid: a CellMatrix with block size 3 (the driver's), solved by GMRES with
-  /// smoothed aggregation AMG (PETSc GAMG) that knows the six rigid-body modes, built from the
-  /// node coordinates, or by a sparse direct solver. deal.II 9.4's PETSc wrappers cannot set a
-  /// near-null space, hence the direct PETSc calls.
+  /// The linear systems of a displacement field (the solid, the ALE lifting): a CellMatrix with
+  /// block size 3 (the driver's), solved by GMRES (CG for a symmetric positive definite matrix)
+  /// with smoothed aggregation AMG (PETSc GAMG) that knows the six rigid-body modes, built from
+  /// the node coordinates, or by a sparse direct solver. deal.II 9.4's PETSc wrappers cannot set
+  /// a near-null space, hence the direct PETSc calls.
   class BlockLinearSolver : public LinearSolver
   {
   public:
@@ -27,10 +29,12 @@ namespace heart::mechanics
     enum class Method
     {
       amg,
+      cg_amg, ///< CG + GAMG: symmetric positive definite matrices (the harmonic lifting)
       direct
     };
+    /// `owner` names the field in error messages ("mechanics", "ale").
     BlockLinearSolver(MPI_Comm comm, const CellMatrix &matrix, const std::vector<dealii::Point<3>> &owned_node_coordinates,
-                      Method method);
+                      Method method, const std::string &owner);
     ~BlockLinearSolver();
     BlockLinearSolver(const BlockLinearSolver &) = delete;
     BlockLinearSolver &operator=(const BlockLinearSolver &) = delete;
@@ -60,5 +64,6 @@ namespace heart::mechanics
     unsigned int        setups = 0;
     Method              method;
     bool                reuse_lu = false, stale = false;
+    std::string         owner;
   };
-} // namespace heart::mechanics
+} // namespace heart

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace heart::mechanics
+namespace heart
 {
   /// Throws a RunError naming the PETSc call when `code` is an error.
   void check_petsc(PetscErrorCode code, const char *what);
@@ -49,4 +49,4 @@ namespace heart::mechanics
     std::vector<double> block_values; ///< the cells' blocks, in the order given to the constructor
     unsigned int        entries_per_cell = 0;
   };
-} // namespace heart::mechanics
+} // namespace heart

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace heart::mechanics
+namespace heart
 {
   /// A field block as Newton sees it: the solid, the fluid, and (later) both in one system.
   /// The block holds its state and constraints and assembles into a system it is handed.
@@ -96,4 +96,4 @@ namespace heart::mechanics
     Timers                            &timers;
     dealii::PETScWrappers::MPI::Vector residual, increment;
   };
-} // namespace heart::mechanics
+} // namespace heart

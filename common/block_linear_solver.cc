@@ -5,18 +5,20 @@
 #include <algorithm>
 #include <string>
 
-namespace heart::mechanics
+namespace heart
 {
   BlockLinearSolver::BlockLinearSolver(MPI_Comm comm, const CellMatrix &matrix,
-                                       const std::vector<dealii::Point<3>> &nodes, Method method)
+                                       const std::vector<dealii::Point<3>> &nodes, Method method,
+                                       const std::string &owner)
     : matrix(matrix)
     , method(method)
+    , owner(owner)
   {
     coordinates.reserve(3 * nodes.size());
     for (const auto &p : nodes)
       coordinates.insert(coordinates.end(), {p[0], p[1], p[2]});
     check_petsc(KSPCreate(comm, &ksp), "KSPCreate");
-    check_petsc(KSPSetType(ksp, KSPGMRES), "KSPSetType");
+    check_petsc(KSPSetType(ksp, method == Method::cg_amg ? KSPCG : KSPGMRES), "KSPSetType");
     check_petsc(KSPGMRESSetRestart(ksp, 200), "KSPGMRESSetRestart");
   }
 
@@ -70,7 +72,8 @@ namespace heart::mechanics
     {
       KSPConvergedReason reason;
       KSPGetConvergedReason(ksp, &reason);
-      throw RunError(std::string("mechanics: ") + (method == Method::direct ? "GMRES + MUMPS LU" : "GMRES + GAMG") +
+      const char *name = method == Method::direct ? "GMRES + MUMPS LU" : method == Method::cg_amg ? "CG + GAMG" : "GMRES + GAMG";
+      throw RunError(owner + ": " + name +
                      " did not converge (PETSc reason " + std::to_string(int(reason)) +
                      ") to the relative tolerance " + std::to_string(relative_tolerance));
     }
@@ -79,4 +82,4 @@ namespace heart::mechanics
     stale = reuse_lu && iterations > 20;
     return unsigned(iterations);
   }
-} // namespace heart::mechanics
+} // namespace heart
