@@ -38,6 +38,7 @@ add_subdirectory(circulation_solver)
 add_subdirectory(ep_solver)
 add_subdirectory(preprocess)
 add_subdirectory(mechanics_fsi_solver)
+add_subdirectory(ale_solver)
 
 enable_testing()
 add_subdirectory(tests)

@@ -71,6 +71,10 @@ gtest_discover_tests(preprocess_tests PROPERTIES LABELS verification DISCOVERY_T
 heart_gtest(mechanics_tests unit mechanics/test_material_laws.cc mechanics/test_longitudinal_shortening.cc)
 target_link_libraries(mechanics_tests solid_mechanics)
 
+# ale_solver's lifting laws on one cell.
+heart_gtest(ale_tests unit ale/test_lifting_laws.cc)
+target_link_libraries(ale_tests lifting_laws)
+
 # The fluid's element terms: plain C++, no mesh.
 add_executable(fluid_element_tests mechanics/test_vms_les_element.cc mechanics/test_vms_les_convergence.cc)
 target_link_libraries(fluid_element_tests fluid_element Eigen3::Eigen GTest::gtest GTest::gtest_main)

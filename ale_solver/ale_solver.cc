@@ -1,0 +1,64 @@
+// ale_solver: the motion of the fluid domain (reference paper sec. 2.5). The wall displacement
+// on Σ is lifted into the fluid mesh by the paper's nonlinear, quality-weighted fictitious
+// solid or by the harmonic extension; the sections stay fixed. It runs alone on a prescribed
+// wall displacement (the mesh-quality stress test, kinematic scenes); the coupling to
+// mechanics_fsi_solver (channel d in, d_ALE out) comes with the monolithic FSI.
+
+#include "ale_parameters.h"
+#include "errors.h"
+#include "lifting_driver.h"
+#include "program.h"
+#include "summary.h"
+#include "tet_mesh.h"
+
+#include <filesystem>
+
+namespace heart::ale
+{
+  class AleSolver : public Program
+  {
+  public:
+    std::string participant() const override { return "ale"; }
+    std::string purpose() const override
+    {
+      return "fluid-domain motion: the wall displacement lifted into the fluid mesh by the reference "
+             "paper's nonlinear quality-weighted lifting (Newton, GMRES + AMG) or the harmonic one (CG + AMG)";
+    }
+    void declare_parameters(dealii::ParameterHandler &prm) const override { AleParameters::declare(prm); }
+    void parse_parameters(dealii::ParameterHandler &prm, const SceneSettings &scene) override
+    {
+      if (scene.case_folder.empty())
+        throw InputError(scene.file, "Case/Folder", "", "ale_solver needs a case folder with a fluid mesh");
+      folder = scene.case_folder;
+      p      = AleParameters::parse(prm, scene.file);
+    }
+
+    void run(RunContext &context) override
+    {
+      const std::string file = folder + "/fluid.msh";
+      if (!std::filesystem::exists(file))
+        throw InputError(context.scene.file, "Case/Folder", folder, "has no fluid.msh (a fluid case, docs/geometry.md)");
+      Summary                        summary;
+      std::unique_ptr<LiftingDriver> driver;
+      {
+        Timers::Scope scope(context.timers.section("ale set-up (mesh, DoFs, matrix pattern)"));
+        driver = std::make_unique<LiftingDriver>(context, p, read_mesh(file, {}));
+      }
+      driver->run(summary);
+      if (!context.logger.is_root())
+        return;
+      summary.add("scene", context.scene.name);
+      summary.merge_into(context.summary_file());
+    }
+
+  private:
+    std::string   folder;
+    AleParameters p;
+  };
+} // namespace heart::ale
+
+int main(int argc, char **argv)
+{
+  heart::ale::AleSolver program;
+  return heart::run_program(argc, argv, program);
+}

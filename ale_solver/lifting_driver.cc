@@ -1,0 +1,163 @@
+#include "lifting_driver.h"
+
+#include "errors.h"
+
+#include <deal.II/base/data_out_base.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace heart::ale
+{
+  namespace
+  {
+    NewtonSettings settings(const AleParameters &p)
+    {
+      NewtonSettings s;
+      s.max_iterations      = p.max_newton_iterations;
+      s.tolerance           = p.newton_tolerance;
+      s.increment_tolerance = 1e-12; // round-off of d_ALE
+      s.linear_tolerance    = p.linear_tolerance;
+      s.linear              = p.lifting == AleParameters::Lifting::harmonic; // one solve
+      s.timer               = "ale linear solve";
+      return s;
+    }
+  } // namespace
+
+  LiftingDriver::LiftingDriver(RunContext &context, const AleParameters &parameters, const TetMesh &fluid_mesh)
+    : context(context)
+    , p(parameters)
+    , mesh(context.comm, fluid_mesh)
+    , space(mesh, 1, 3)
+    , lifting(space, p, context.timers)
+    , matrix(context.comm, space.owned(), lifting.cell_dofs(), 12, 3)
+    , linear(context.comm, matrix, lifting.owned_nodes(),
+             lifting.linear() ? BlockLinearSolver::Method::cg_amg : BlockLinearSolver::Method::amg, "ale")
+    , newton(lifting, matrix, linear, space.owned_vector(), settings(p), context.timers)
+  {
+    reference_volume = lifting.quality().volume;
+    context.logger.info("ale: " + std::to_string(fluid_mesh.points.size()) + " vertices, " +
+                        (p.lifting == AleParameters::Lifting::nonlinear ? std::string("nonlinear lifting (Newton, GMRES + AMG)")
+                                                                         : "harmonic lifting (CG + AMG), stiffening " +
+                                                                             std::to_string(p.stiffening)) +
+                        (p.incremental ? ", incremental" : ", total"));
+  }
+
+  void LiftingDriver::run(Summary &summary)
+  {
+    const double dt = context.scene.time_step;
+    const long   n  = context.scene.n_steps();
+    open_time_series();
+    write_fields(0, 0);
+    auto progress = context.make_progress(n, n * dt);
+    long step     = 1;
+    try
+    {
+      for (; step <= n; ++step)
+      {
+        const double t = step * dt;
+        lifting.begin_step(t); // the wall displacement of t
+        const NewtonRecord record = solve_step(step, t);
+        lifting.accept_step();
+        write_row(t, record, lifting.quality());
+        if (step % context.scene.output_every == 0)
+          write_fields(t, unsigned(step / context.scene.output_every));
+        progress->update(step, t);
+      }
+    }
+    catch (const RunError &)
+    {
+      // The last valid state stays readable: it is written, and the summary says how far the run got.
+      lifting.restore_accepted();
+      write_fields((step - 1) * dt, unsigned(n / context.scene.output_every + 1));
+      summary.add("ale_failed_at_s", step * dt);
+      summarise(summary, step - 1);
+      if (context.logger.is_root())
+        summary.merge_into(context.summary_file());
+      throw;
+    }
+    progress->finish("done");
+    summarise(summary, n);
+  }
+
+  NewtonRecord LiftingDriver::solve_step(long step, double t)
+  {
+    double             reference = 0;
+    const NewtonRecord record    = newton.solve(reference, [&](unsigned int it) {
+      return it == 0 && (p.rebuild_every_step || step == 1);
+    });
+    newton_iterations += record.iterations();
+    for (const unsigned int k : record.linear_iterations)
+      krylov_iterations += k;
+    if (!record.converged)
+    {
+      std::ostringstream why;
+      why << "ale: Newton did not converge in time step " << step << " (t = " << t << " s): " << record.history();
+      throw RunError(why.str());
+    }
+    return record;
+  }
+
+  void LiftingDriver::open_time_series()
+  {
+    if (!context.logger.is_root())
+      return;
+    csv = std::make_unique<CsvWriter>(context.output_dir + "/ale.csv",
+                                      std::vector<CsvWriter::Column>{{"t", "s"},
+                                                                     {"min_det_F", ""},
+                                                                     {"best_quality", ""},
+                                                                     {"worst_quality", ""},
+                                                                     {"inverted_elements", ""},
+                                                                     {"volume_change", ""},
+                                                                     {"newton_iterations", ""},
+                                                                     {"krylov_iterations", ""}});
+  }
+
+  void LiftingDriver::write_row(double t, const NewtonRecord &record, const MeshQuality &q)
+  {
+    unsigned int krylov = 0;
+    for (const unsigned int k : record.linear_iterations)
+      krylov += k;
+    if (q.worst_quality > worst.worst_quality || q.min_det_F < worst.min_det_F || worst.worst_quality == 0)
+    {
+      worst      = q;
+      worst_time = t;
+    }
+    std::ostringstream line;
+    line << "t = " << t << " s: min det F " << q.min_det_F << ", quality " << q.best_quality << " .. " << q.worst_quality
+         << " (worst at " << q.worst_place << "), " << record.iterations() << " Newton, " << krylov << " Krylov";
+    context.logger.info(line.str());
+    if (csv)
+      csv->write_row({t, q.min_det_F, q.best_quality, q.worst_quality, double(q.inverted),
+                      q.volume / reference_volume - 1, double(record.iterations()), double(krylov)});
+  }
+
+  void LiftingDriver::write_fields(double t, unsigned int index)
+  {
+    const std::string dir = context.output_dir + "/fields";
+    if (context.logger.is_root())
+      std::filesystem::create_directories(dir);
+    MPI_Barrier(context.comm);
+    series.emplace_back(t, "fields/" + lifting.write(dir, "d_ale", index, t));
+    if (context.logger.is_root())
+    {
+      std::ofstream pvd(context.output_dir + "/d_ale.pvd");
+      dealii::DataOutBase::write_pvd_record(pvd, series);
+    }
+  }
+
+  void LiftingDriver::summarise(Summary &summary, long steps) const
+  {
+    summary.add("ale_vertices", double(space.n_dofs() / 3));
+    summary.add("ale_time_steps", double(steps));
+    summary.add("ale_newton_iterations_per_step", steps > 0 ? double(newton_iterations) / steps : 0.0);
+    summary.add("ale_krylov_iterations_per_newton", newton_iterations > 0 ? double(krylov_iterations) / newton_iterations : 0.0);
+    summary.add("ale_preconditioner_setups", double(linear.n_preconditioner_setups()));
+    summary.add("ale_min_det_F", worst.min_det_F);
+    summary.add("ale_worst_quality", worst.worst_quality);
+    summary.add("ale_worst_quality_time_s", worst_time);
+    const MeshQuality now = lifting.quality();
+    summary.add("ale_final_volume_change", now.volume / reference_volume - 1);
+  }
+} // namespace heart::ale

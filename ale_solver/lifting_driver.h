@@ -1,0 +1,53 @@
+#pragma once
+
+#include "ale_parameters.h"
+#include "block_linear_solver.h"
+#include "cell_matrix.h"
+#include "csv_writer.h"
+#include "mesh_lifting.h"
+#include "newton_solver.h"
+#include "program.h"
+#include "simplex_space.h"
+#include "summary.h"
+
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace heart::ale
+{
+  /// ale_solver's driver: the lifting block's system (its matrix, GMRES or CG with GAMG and
+  /// the rigid-body modes), Newton and the time loop. Each step is the reference paper's
+  /// step 1 for the fluid domain: the wall displacement of the step gives d_ALE^{n+1}; the
+  /// mesh quality goes to ale.csv and the log.
+  class LiftingDriver
+  {
+  public:
+    LiftingDriver(RunContext &context, const AleParameters &parameters, const TetMesh &mesh);
+    void run(Summary &summary);
+
+  private:
+    /// d_ALE at t; returns the Newton record. An inverted element or a failed solve throws.
+    NewtonRecord solve_step(long step, double t);
+    void         open_time_series();
+    void         write_row(double t, const NewtonRecord &record, const MeshQuality &q);
+    void         write_fields(double t, unsigned int index);
+    void         summarise(Summary &summary, long steps) const;
+
+    RunContext                                 &context;
+    AleParameters                               p;
+    DistributedMesh                             mesh;
+    SimplexSpace                                space;
+    MeshLifting                                 lifting;
+    CellMatrix                                  matrix;
+    BlockLinearSolver                           linear;
+    NewtonSolver                                newton;
+    std::unique_ptr<CsvWriter>                  csv;
+    std::vector<std::pair<double, std::string>> series;
+    double                                      reference_volume = 0;
+    MeshQuality                                 worst;           ///< the worst quality over the run
+    double                                      worst_time = 0;
+    unsigned long                               newton_iterations = 0, krylov_iterations = 0;
+  };
+} // namespace heart::ale

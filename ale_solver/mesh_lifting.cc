@@ -1,0 +1,295 @@
+#include "mesh_lifting.h"
+
+#include "errors.h"
+
+#include <deal.II/dofs/dof_tools.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace heart::ale
+{
+  namespace
+  {
+    std::string where(const Tensor<1, 3> &x)
+    {
+      std::ostringstream s;
+      s << "(" << x[0] << ", " << x[1] << ", " << x[2] << ") m";
+      return s.str();
+    }
+  } // namespace
+
+  MeshLifting::MeshLifting(const SimplexSpace &space, const AleParameters &parameters, Timers &timers)
+    : space(space)
+    , p(parameters)
+    , timers(timers)
+    , wall(3)
+  {
+    Timers::Scope scope(timers.section("ale setup"));
+    if (space.fe().n_components() != 3 || space.fe().degree != 1)
+      throw RunError("MeshLifting: needs a P1 space with 3 components");
+    std::vector<dealii::types::global_dof_index> local(12);
+    const dealii::IndexSet                       &relevant = space.relevant();
+    for (const auto &cell : space.dofs().active_cell_iterators())
+      if (cell->is_locally_owned())
+      {
+        cell->get_dof_indices(local);
+        for (const auto dof : local)
+        {
+          dofs.push_back(dof);
+          positions.push_back(unsigned(relevant.index_within_set(dof)));
+        }
+        std::array<Tensor<1, 3>, 4> x;
+        for (unsigned int v = 0; v < 4; ++v)
+          for (unsigned int c = 0; c < 3; ++c)
+          {
+            x[v][c] = cell->vertex(v)[c];
+            if (space.fe().system_to_component_index(3 * v + c) != std::make_pair(c, v))
+              throw RunError("MeshLifting: the P1 DoFs of a cell are not numbered vertex by vertex");
+          }
+        reference.push_back(x);
+        reference_cells.emplace_back(x);
+      }
+    // The owned DoFs come in (x, y, z) triples of one vertex: the rigid-body modes of GAMG.
+    std::map<dealii::types::global_dof_index, dealii::Point<3>> support;
+    dealii::DoFTools::map_dofs_to_support_points(space.mapping(), space.dofs(), support);
+    const dealii::IndexSet &owned = space.owned();
+    for (std::size_t i = 0; i < owned.n_elements(); i += 3)
+    {
+      const auto dof = owned.nth_index_in_set(i);
+      if (i + 2 >= owned.n_elements() || support.at(dof).distance(support.at(dof + 2)) > 0)
+        throw RunError("ale: the displacement DoFs are not numbered vertex by vertex");
+      nodes.push_back(support.at(dof));
+    }
+    relevant_dofs.assign(relevant.begin(), relevant.end());
+    d                = space.owned_vector();
+    accepted         = space.owned_vector();
+    ghosted          = space.ghosted_vector();
+    ghosted_accepted = space.ghosted_vector();
+    gather(ghosted, gathered);
+    gather(ghosted_accepted, gathered_base);
+    cells = reference_cells;
+    // V_0 of the stiffening: the mean reference cell volume, so that k is about 1.
+    double volume = 0;
+    for (const auto &c : reference_cells)
+      volume += c.volume;
+    const double total = dealii::Utilities::MPI::sum(volume, space.comm());
+    const double count = dealii::Utilities::MPI::sum(double(reference_cells.size()), space.comm());
+    harmonic           = HarmonicLifting(p.stiffening, total / count);
+    wall.initialize("x,y,z,t", p.boundary_displacement, {}, true);
+    find_constraints();
+  }
+
+  void MeshLifting::find_constraints()
+  {
+    // A vertex's DoFs may belong to this rank while all its boundary faces are on another's
+    // cells: the ghost cells' faces are searched too. Moving boundaries first: a vertex on
+    // the wall and on a section (the rim) follows the wall.
+    const dealii::IndexSet &owned = space.owned();
+    std::set<PetscInt>      seen;
+    std::set<unsigned int>  found;
+    std::vector<dealii::types::global_dof_index> local(12);
+    for (const bool moving : {true, false})
+    {
+      const std::vector<unsigned int> &ids = moving ? p.moving : p.fixed;
+      for (const auto &cell : space.dofs().active_cell_iterators())
+      {
+        if (cell->is_artificial())
+          continue;
+        cell->get_dof_indices(local);
+        for (const unsigned int f : cell->face_indices())
+        {
+          if (!cell->face(f)->at_boundary())
+            continue;
+          const unsigned int id = cell->face(f)->boundary_id();
+          found.insert(id);
+          if (!std::count(ids.begin(), ids.end(), id))
+            continue;
+          for (unsigned int v = 0; v < 4; ++v)
+          {
+            bool on_face = false;
+            for (unsigned int w = 0; w < 3; ++w)
+              on_face = on_face || cell->vertex_index(v) == cell->face(f)->vertex_index(w);
+            for (unsigned int c = 0; c < 3 && on_face; ++c)
+            {
+              const auto dof = local[3 * v + c];
+              if (owned.is_element(dof) && seen.insert(PetscInt(dof)).second)
+                constraints.push_back({PetscInt(dof), c, cell->vertex(v), moving});
+            }
+          }
+        }
+      }
+    }
+    std::vector<unsigned int> named = p.moving;
+    named.insert(named.end(), p.fixed.begin(), p.fixed.end());
+    for (const unsigned int id : named)
+      if (dealii::Utilities::MPI::max(int(found.count(id)), space.comm()) == 0)
+        throw InputError("fluid mesh: no boundary face carries the id " + std::to_string(id) +
+                         " named in ALE/Moving or Fixed boundaries (common/mesh_tags.h)");
+    for (const Constraint &c : constraints)
+      fixed_rows.push_back(c.dof);
+  }
+
+  void MeshLifting::gather(const dealii::PETScWrappers::MPI::Vector &v, std::vector<double> &out) const
+  {
+    out.resize(relevant_dofs.size());
+    v.extract_subvector_to(relevant_dofs.begin(), relevant_dofs.end(), out.begin());
+  }
+
+  void MeshLifting::build_cells()
+  {
+    // The last step's mesh X + d_ALE^n: the increment's problem lives there.
+    for (unsigned int k = 0; k < reference.size(); ++k)
+    {
+      std::array<Tensor<1, 3>, 4> x = reference[k];
+      for (unsigned int v = 0; v < 4; ++v)
+        for (unsigned int c = 0; c < 3; ++c)
+          x[v][c] += gathered_base[positions[12 * k + 3 * v + c]];
+      cells[k] = LiftingCell(x);
+    }
+  }
+
+  void MeshLifting::begin_step(double t)
+  {
+    Timers::Scope scope(timers.section("ale step set-up"));
+    time = t;
+    wall.set_time(t);
+    if (p.incremental)
+      build_cells();
+    std::string bad;
+    for (const Constraint &c : constraints)
+    {
+      const double value = c.moving ? wall.value(c.x, c.component) : 0.0;
+      if (!std::isfinite(value))
+        bad = "ALE/Boundary displacement is not finite at " + where(c.x) + ", t = " + std::to_string(t) + " s";
+      d(c.dof) = value;
+    }
+    d.compress(dealii::VectorOperation::insert);
+    ghosted = d;
+    gather(ghosted, gathered);
+    if (dealii::Utilities::MPI::max(int(!bad.empty()), space.comm()))
+      throw RunError("ale: " + (bad.empty() ? std::string("boundary data not finite on another rank") : bad));
+  }
+
+  double MeshLifting::assemble(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian)
+  {
+    Timers::Scope scope(timers.section(jacobian ? "ale assembly (residual + Jacobian)" : "ale assembly (residual)"));
+    residual = 0;
+    CellSystem                                   s;
+    std::array<double, 12>                       cell_d;
+    std::vector<dealii::types::global_dof_index> indices(12);
+    std::vector<double>                          R(12);
+    std::string                                  inverted;
+    for (unsigned int k = 0; k < cells.size(); ++k)
+    {
+      // The incremental problem's unknown is the increment from the last step.
+      for (unsigned int i = 0; i < 12; ++i)
+        cell_d[i] = gathered[positions[12 * k + i]] - (p.incremental ? gathered_base[positions[12 * k + i]] : 0.0);
+      const bool ok = p.lifting == AleParameters::Lifting::nonlinear
+                        ? QualityWeightedLifting::evaluate(cells[k], cell_d.data(), s)
+                        : harmonic.evaluate(cells[k], cell_d.data(), s);
+      if (!ok)
+      {
+        // Recorded, not thrown: every rank must reach the collective end of the assembly.
+        if (inverted.empty())
+        {
+          const Tensor<1, 3> centre = 0.25 * (reference[k][0] + reference[k][1] + reference[k][2] + reference[k][3]);
+          inverted = "inverted element at " + where(centre) + " (reference position) at t = " + std::to_string(time) + " s";
+        }
+        s.R.fill(0);
+        s.K.fill(0);
+      }
+      indices.assign(dofs.begin() + 12 * k, dofs.begin() + 12 * (k + 1));
+      std::copy(s.R.begin(), s.R.end(), R.begin());
+      residual.add(indices, R);
+      if (jacobian)
+        jacobian->set_cell(k, s.K.data());
+    }
+    residual.compress(dealii::VectorOperation::add);
+    const bool any_inverted = dealii::Utilities::MPI::max(int(!inverted.empty()), space.comm());
+    if (jacobian)
+      jacobian->finish(fixed_rows, residual);
+    else
+    {
+      for (const PetscInt row : fixed_rows)
+        residual(row) = 0;
+      residual.compress(dealii::VectorOperation::insert);
+    }
+    if (any_inverted)
+      throw RunError("ale: " + (inverted.empty() ? std::string("inverted element on another rank") : inverted));
+    const double norm = residual.l2_norm();
+    if (!std::isfinite(norm))
+      throw RunError("ale: the residual is not finite at t = " + std::to_string(time) + " s");
+    return norm;
+  }
+
+  void MeshLifting::update(const dealii::PETScWrappers::MPI::Vector &increment)
+  {
+    d += increment;
+    ghosted = d;
+    gather(ghosted, gathered);
+  }
+
+  void MeshLifting::accept_step()
+  {
+    accepted         = d;
+    ghosted_accepted = accepted;
+    gather(ghosted_accepted, gathered_base);
+  }
+
+  void MeshLifting::restore_accepted()
+  {
+    d       = accepted;
+    ghosted = d;
+    gather(ghosted, gathered);
+  }
+
+  MeshQuality MeshLifting::quality() const
+  {
+    MeshQuality  m;
+    double       min_det = std::numeric_limits<double>::infinity(), best = min_det, worst = 0, volume = 0;
+    unsigned int inverted = 0, worst_cell = 0;
+    std::array<double, 12> cell_d;
+    for (unsigned int k = 0; k < reference_cells.size(); ++k)
+    {
+      for (unsigned int i = 0; i < 12; ++i)
+        cell_d[i] = gathered[positions[12 * k + i]];
+      const Tensor<2, 3> F   = reference_cells[k].deformation_gradient(cell_d.data());
+      const double       det = dealii::determinant(F);
+      const double       q   = heart::ale::quality(F, reference_cells[k]);
+      min_det                = std::min(min_det, det);
+      best                   = std::min(best, q);
+      if (q > worst || !(det > 0))
+        worst_cell = k;
+      worst = std::max(worst, q);
+      inverted += !(det > 0);
+      volume += det * reference_cells[k].volume;
+    }
+    m.min_det_F     = dealii::Utilities::MPI::min(min_det, space.comm());
+    m.best_quality  = dealii::Utilities::MPI::min(best, space.comm());
+    m.worst_quality = dealii::Utilities::MPI::max(worst, space.comm());
+    m.inverted      = unsigned(dealii::Utilities::MPI::sum(inverted, space.comm()));
+    m.volume        = dealii::Utilities::MPI::sum(volume, space.comm());
+    // The rank that holds the worst cell names it.
+    const bool mine = !reference_cells.empty() && worst == m.worst_quality;
+    std::string place = mine ? where(0.25 * (reference[worst_cell][0] + reference[worst_cell][1] +
+                                             reference[worst_cell][2] + reference[worst_cell][3]))
+                             : std::string();
+    const int owner = dealii::Utilities::MPI::max(mine ? int(dealii::Utilities::MPI::this_mpi_process(space.comm())) : -1,
+                                                  space.comm());
+    place.resize(64, ' ');
+    MPI_Bcast(place.data(), 64, MPI_CHAR, std::max(owner, 0), space.comm());
+    m.worst_place = place.substr(0, place.find_last_not_of(' ') + 1);
+    return m;
+  }
+
+  std::string MeshLifting::write(const std::string &dir, const std::string &name, unsigned int index, double t) const
+  {
+    Timers::Scope scope(timers.section("output"));
+    return space.write(dir, name, index, t, {{&ghosted, std::vector<std::string>(3, "d_ALE")}});
+  }
+} // namespace heart::ale

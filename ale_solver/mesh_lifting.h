@@ -1,0 +1,86 @@
+#pragma once
+
+#include "ale_parameters.h"
+#include "cell_matrix.h"
+#include "lifting_laws.h"
+#include "newton_solver.h"
+#include "simplex_space.h"
+#include "timers.h"
+
+#include <deal.II/base/function_parser.h>
+#include <deal.II/lac/petsc_vector.h>
+
+#include <string>
+#include <vector>
+
+namespace heart::ale
+{
+  /// The quality of the lifted mesh over all ranks (q as in quality(); inf for inverted cells).
+  struct MeshQuality
+  {
+    double       min_det_F = 0, best_quality = 0, worst_quality = 0;
+    unsigned int inverted  = 0;
+    double       volume    = 0; ///< of the lifted domain [m^3]
+    std::string  worst_place;   ///< where the worst (or first inverted) cell lies, reference position
+  };
+
+  /// The block of ale_solver: the displacement d_ALE of the fluid domain (P1, 3 components)
+  /// that lifts the wall displacement into the domain, by the reference paper's nonlinear
+  /// lifting or the harmonic one. It holds d_ALE, the Dirichlet data of the moving and fixed
+  /// boundaries, and assembles its residual and Jacobian into a system it is handed.
+  class MeshLifting : public NonlinearBlock
+  {
+  public:
+    MeshLifting(const SimplexSpace &space, const AleParameters &parameters, Timers &timers);
+
+    /// Starts the step to t: the wall displacement of t on the moving boundaries, 0 on the
+    /// fixed ones; elsewhere the last step's d_ALE is the first guess. The incremental
+    /// formulation re-poses the problem on the last step's mesh.
+    void begin_step(double t);
+    double assemble(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian) override;
+    void   update(const dealii::PETScWrappers::MPI::Vector &increment) override;
+    double solution_norm() const override { return d.l2_norm(); }
+    /// The last solve's d_ALE is accepted (the incremental formulation's next base).
+    void accept_step();
+    /// Puts the last accepted d_ALE back (after a failed step, so that it can be written).
+    void restore_accepted();
+
+    MeshQuality quality() const;
+    std::string write(const std::string &dir, const std::string &name, unsigned int index, double t) const;
+
+    const std::vector<dealii::types::global_dof_index> &cell_dofs() const { return dofs; }
+    const std::vector<dealii::Point<3>>                &owned_nodes() const { return nodes; }
+    bool                                                linear() const { return p.lifting == AleParameters::Lifting::harmonic; }
+
+  private:
+    void find_constraints();
+    void gather(const dealii::PETScWrappers::MPI::Vector &v, std::vector<double> &out) const;
+    /// The cells on which the problem is posed: the reference mesh, or (incremental) the last step's.
+    void build_cells();
+
+    const SimplexSpace                          &space;
+    AleParameters                                p;
+    Timers                                      &timers;
+    HarmonicLifting                              harmonic{0, 1};
+    std::vector<dealii::types::global_dof_index> dofs;      ///< 12 per cell
+    std::vector<unsigned int>                    positions; ///< the same, within the relevant set
+    std::vector<std::array<Tensor<1, 3>, 4>>     reference; ///< each cell's reference vertices
+    std::vector<LiftingCell>                     cells;     ///< as posed (reference or last step)
+    std::vector<LiftingCell>                     reference_cells;
+    std::vector<dealii::Point<3>>                nodes;     ///< of the owned DoF triples
+    struct Constraint
+    {
+      PetscInt         dof;
+      unsigned int     component;
+      dealii::Point<3> x;
+      bool             moving;
+    };
+    std::vector<Constraint>                      constraints;
+    std::vector<PetscInt>                        fixed_rows;
+    dealii::FunctionParser<3>                    wall;
+    double                                       time = 0;
+    dealii::PETScWrappers::MPI::Vector           d, ghosted, accepted, ghosted_accepted;
+    std::vector<dealii::types::global_dof_index> relevant_dofs;
+    std::vector<double>                          gathered, gathered_base;
+  };
+} // namespace heart::ale
