@@ -21,6 +21,7 @@ namespace heart::ale
       s.linear_tolerance    = p.linear_tolerance;
       s.linear              = p.lifting == AleParameters::Lifting::harmonic; // one solve
       s.timer               = "ale linear solve";
+      s.backtracking        = 10; // a full Newton step can invert cells near the moving wall
       return s;
     }
   } // namespace
@@ -58,9 +59,14 @@ namespace heart::ale
       {
         const double t = step * dt;
         lifting.begin_step(t); // the wall displacement of t
-        const NewtonRecord record = solve_step(step, t);
+        const NewtonRecord record  = solve_step(step, t);
+        const MeshQuality  quality = lifting.quality();
+        if (quality.inverted > 0)
+          throw RunError("ale: " + std::to_string(quality.inverted) + " inverted element(s) in time step " +
+                         std::to_string(step) + " (t = " + std::to_string(t) + " s), one at " + quality.worst_place +
+                         " (reference position); min det F " + std::to_string(quality.min_det_F));
         lifting.accept_step();
-        write_row(t, record, lifting.quality());
+        write_row(t, record, quality);
         if (step % context.scene.output_every == 0)
           write_fields(t, unsigned(step / context.scene.output_every));
         progress->update(step, t);

@@ -3,6 +3,7 @@
 #include "errors.h"
 
 #include <algorithm>
+#include <sstream>
 #include <string>
 
 namespace heart
@@ -73,9 +74,10 @@ namespace heart
       KSPConvergedReason reason;
       KSPGetConvergedReason(ksp, &reason);
       const char *name = method == Method::direct ? "GMRES + MUMPS LU" : method == Method::cg_amg ? "CG + GAMG" : "GMRES + GAMG";
-      throw RunError(owner + ": " + name +
-                     " did not converge (PETSc reason " + std::to_string(int(reason)) +
-                     ") to the relative tolerance " + std::to_string(relative_tolerance));
+      std::ostringstream why;
+      why << owner << ": " << name << " did not converge (PETSc reason " << int(reason)
+          << ") to the relative tolerance " << relative_tolerance;
+      throw RunError(why.str());
     }
     PetscInt iterations;
     check_petsc(KSPGetIterationNumber(ksp, &iterations), "KSPGetIterationNumber");

@@ -1,5 +1,7 @@
 #include "newton_solver.h"
 
+#include "errors.h"
+
 #include <sstream>
 
 namespace heart
@@ -28,14 +30,32 @@ namespace heart
     , increment(layout)
   {}
 
+  double NewtonSolver::assemble_or_backtrack(unsigned int it, bool with_jacobian)
+  {
+    for (unsigned int halving = 0;; ++halving)
+      try
+      {
+        return block.assemble(residual, with_jacobian ? &jacobian : nullptr);
+      }
+      catch (const RunError &)
+      {
+        if (it == 0 || halving >= s.backtracking)
+          throw;
+        // x + δ is rejected: x + δ/2 (then x + δ/4, ...).
+        increment *= -0.5;
+        block.update(increment);
+        increment *= -1;
+      }
+  }
+
   NewtonRecord NewtonSolver::solve(double &reference, const std::function<bool(unsigned int)> &rebuild)
   {
     NewtonRecord record;
     double       last_increment = 0;
     for (unsigned int it = 0; it <= s.max_iterations; ++it)
     {
-      const bool with_jacobian = s.jacobian_with_residual || it == 0;
-      const double norm = block.assemble(residual, with_jacobian ? &jacobian : nullptr);
+      const bool   with_jacobian = s.jacobian_with_residual || it == 0;
+      const double norm          = assemble_or_backtrack(it, with_jacobian);
       record.residuals.push_back(norm);
       if (it == 0)
         reference = std::max(reference, norm);

@@ -68,6 +68,10 @@ namespace heart
     /// At least one solve, even when the first residual already meets the tolerance (a time
     /// step whose reference residual is an earlier, larger one).
     bool         at_least_one_solve  = true;
+    /// A trial state the block rejects (an inverted element, a non-finite residual) is pulled
+    /// back to half of its increment, at most this many times per iteration (0: the error
+    /// propagates at once, as the solid's load-step halving wants).
+    unsigned int backtracking        = 0;
     std::string  timer               = "linear solve";
   };
 
@@ -89,6 +93,9 @@ namespace heart
     const NewtonSettings &settings() const { return s; }
 
   private:
+    /// The block's residual (and Jacobian) at the iterate, with backtracking (settings).
+    double assemble_or_backtrack(unsigned int it, bool with_jacobian);
+
     NonlinearBlock                    &block;
     CellMatrix                        &jacobian;
     LinearSolver                      &linear;

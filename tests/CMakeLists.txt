@@ -38,6 +38,11 @@ add_test(NAME fluid
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/scripts)
 set_tests_properties(fluid PROPERTIES LABELS verification TIMEOUT 1200
   ENVIRONMENT "HEART_BUILD_DIR=${CMAKE_BINARY_DIR};HEART_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+add_test(NAME ale
+         COMMAND ${SYSTEM_PYTHON} -m unittest -v test_ale
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/scripts)
+set_tests_properties(ale PROPERTIES LABELS verification TIMEOUT 900
+  ENVIRONMENT "HEART_BUILD_DIR=${CMAKE_BINARY_DIR};HEART_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 add_test(NAME protocol
          COMMAND ${SYSTEM_PYTHON} -m unittest -v test_protocol
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/protocol)
