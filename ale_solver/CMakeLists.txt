@@ -3,7 +3,7 @@ add_library(lifting_laws STATIC lifting_laws.cc)
 target_include_directories(lifting_laws PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 deal_ii_setup_target(lifting_laws)
 
-add_library(mesh_lifting STATIC ale_parameters.cc lifting_driver.cc mesh_lifting.cc)
+add_library(mesh_lifting STATIC ale_parameters.cc lifting_driver.cc mechanics_link.cc mesh_lifting.cc)
 target_link_libraries(mesh_lifting lifting_laws heart_system)
 deal_ii_setup_target(mesh_lifting)
 

@@ -25,6 +25,9 @@ namespace heart::ale
     prm.declare_entry("Boundary displacement", "0; 0; 0", Anything(),
                       "d [m] on the Moving boundaries: d_x; d_y; d_z of x, y, z [m] (reference position) and "
                       "t [s].");
+    prm.declare_entry("Wall displacement source", "function", Selection("function|mechanics"),
+                      "function: Boundary displacement. mechanics: d^n on Sigma from mechanics_fsi_solver "
+                      "(channel d_Sigma; the scene must name mechanics); d_ALE goes back on channel d_ALE.");
     prm.declare_entry("Newton maximum iterations", "20", Integer(1, 200));
     prm.declare_entry("Newton tolerance", "1e-8", Double(1e-14, 1), "On |R| relative to the step's first residual.");
     prm.declare_entry("Linear tolerance", "1e-8", Double(1e-14, 1), "GMRES or CG, relative.");
@@ -32,9 +35,10 @@ namespace heart::ale
                       "step: a new AMG hierarchy every step. stale: kept while it converges.");
   }
 
-  AleParameters AleParameters::parse(dealii::ParameterHandler &prm, const std::string &f)
+  AleParameters AleParameters::parse(dealii::ParameterHandler &prm, const SceneSettings &scene)
   {
-    AleParameters p;
+    const std::string &f = scene.file;
+    AleParameters      p;
     const std::string key = "ALE/";
     p.lifting     = prm.get("Lifting") == "nonlinear" ? Lifting::nonlinear : Lifting::harmonic;
     p.stiffening  = prm.get_double("Stiffening exponent");
@@ -54,6 +58,10 @@ namespace heart::ale
                          "names the id " + std::to_string(id) + ", which is also a Moving boundary");
     p.boundary_displacement = prm.get("Boundary displacement");
     check_function(p.boundary_displacement, 3, true, f, key + "Boundary displacement");
+    p.wall_from_mechanics = prm.get("Wall displacement source") == "mechanics";
+    if (p.wall_from_mechanics && !scene.names_participant("mechanics"))
+      throw InputError(f, key + "Wall displacement source", "mechanics",
+                       "needs the participant 'mechanics' in Scene/Participants");
     p.max_newton_iterations = prm.get_integer("Newton maximum iterations");
     p.newton_tolerance      = prm.get_double("Newton tolerance");
     p.linear_tolerance      = prm.get_double("Linear tolerance");

@@ -1,5 +1,7 @@
 #pragma once
 
+#include "scene.h"
+
 #include <deal.II/base/parameter_handler.h>
 
 #include <string>
@@ -27,6 +29,9 @@ namespace heart::ale
     std::vector<unsigned int> moving{20}, fixed{12, 13};
     /// The wall displacement [m]: three expressions of x, y, z [m] (reference position) and t [s].
     std::string boundary_displacement = "0; 0; 0";
+    /// The wall displacement comes from the function above, or from mechanics_fsi_solver
+    /// (channel d_Sigma, d^n at the fluid's Σ vertices).
+    bool wall_from_mechanics = false;
 
     unsigned int max_newton_iterations = 20;
     double       newton_tolerance      = 1e-8;  ///< on |R| relative to the step's first residual
@@ -35,6 +40,6 @@ namespace heart::ale
     bool rebuild_every_step = true;
 
     static void          declare(dealii::ParameterHandler &prm);
-    static AleParameters parse(dealii::ParameterHandler &prm, const std::string &file);
+    static AleParameters parse(dealii::ParameterHandler &prm, const SceneSettings &scene);
   };
 } // namespace heart::ale

@@ -1,12 +1,13 @@
 // ale_solver: the motion of the fluid domain (reference paper sec. 2.5). The wall displacement
 // on Σ is lifted into the fluid mesh by the paper's nonlinear, quality-weighted fictitious
 // solid or by the harmonic extension; the sections stay fixed. It runs alone on a prescribed
-// wall displacement (the mesh-quality stress test, kinematic scenes); the coupling to
-// mechanics_fsi_solver (channel d in, d_ALE out) comes with the monolithic FSI.
+// wall displacement (the mesh-quality stress test, kinematic scenes), or coupled to
+// mechanics_fsi_solver: d^n on Σ in, d_ALE^{n+1} out, concurrently with ep_solver.
 
 #include "ale_parameters.h"
 #include "errors.h"
 #include "lifting_driver.h"
+#include "mechanics_link.h"
 #include "program.h"
 #include "summary.h"
 #include "tet_mesh.h"
@@ -30,7 +31,7 @@ namespace heart::ale
       if (scene.case_folder.empty())
         throw InputError(scene.file, "Case/Folder", "", "ale_solver needs a case folder with a fluid mesh");
       folder = scene.case_folder;
-      p      = AleParameters::parse(prm, scene.file);
+      p      = AleParameters::parse(prm, scene);
     }
 
     void run(RunContext &context) override
@@ -44,7 +45,18 @@ namespace heart::ale
         Timers::Scope scope(context.timers.section("ale set-up (mesh, DoFs, matrix pattern)"));
         driver = std::make_unique<LiftingDriver>(context, p, read_mesh(file, {}));
       }
-      driver->run(summary);
+      // The coupling's set-up is collective over the launch.
+      std::unique_ptr<coupling::Coupling> coupling;
+      std::unique_ptr<MechanicsLink>      link;
+      if (p.wall_from_mechanics)
+      {
+        coupling = std::make_unique<coupling::Coupling>(context.coupling_settings());
+        link     = std::make_unique<MechanicsLink>(*coupling, driver->block());
+        coupling->initialize();
+      }
+      driver->run(summary, link.get());
+      if (coupling)
+        context.report_replay(coupling->finish());
       if (!context.logger.is_root())
         return;
       summary.add("scene", context.scene.name);

@@ -45,7 +45,7 @@ namespace heart::ale
                         (p.incremental ? ", incremental" : ", total"));
   }
 
-  void LiftingDriver::run(Summary &summary)
+  void LiftingDriver::run(Summary &summary, MechanicsLink *link)
   {
     const double dt = context.scene.time_step;
     const long   n  = context.scene.n_steps();
@@ -58,7 +58,10 @@ namespace heart::ale
       for (; step <= n; ++step)
       {
         const double t = step * dt;
-        lifting.begin_step(t); // the wall displacement of t
+        coupling::set_current_step(step);
+        if (link)
+          link->receive_wall(step - 1); // d^n: explicit in the geometry, as the paper
+        lifting.begin_step(t);          // the wall displacement on the moving boundaries
         const NewtonRecord record  = solve_step(step, t);
         const MeshQuality  quality = lifting.quality();
         if (quality.inverted > 0)
@@ -66,6 +69,8 @@ namespace heart::ale
                          std::to_string(step) + " (t = " + std::to_string(t) + " s), one at " + quality.worst_place +
                          " (reference position); min det F " + std::to_string(quality.min_det_F));
         lifting.accept_step();
+        if (link)
+          link->send_lifting(step); // d_ALE^{n+1}
         write_row(t, record, quality);
         if (step % context.scene.output_every == 0)
           write_fields(t, unsigned(step / context.scene.output_every));

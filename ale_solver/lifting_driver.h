@@ -4,6 +4,7 @@
 #include "block_linear_solver.h"
 #include "cell_matrix.h"
 #include "csv_writer.h"
+#include "mechanics_link.h"
 #include "mesh_lifting.h"
 #include "newton_solver.h"
 #include "program.h"
@@ -25,7 +26,10 @@ namespace heart::ale
   {
   public:
     LiftingDriver(RunContext &context, const AleParameters &parameters, const TetMesh &mesh);
-    void run(Summary &summary);
+    /// The time loop; with a link, each step's wall displacement is received (d^n) and its
+    /// d_ALE^{n+1} sent.
+    void run(Summary &summary, MechanicsLink *link = nullptr);
+    MeshLifting &block() { return lifting; }
 
   private:
     /// d_ALE at t; returns the Newton record. An inverted element or a failed solve throws.

@@ -118,7 +118,8 @@ namespace heart::ale
             {
               const auto dof = local[3 * v + c];
               if (owned.is_element(dof) && seen.insert(PetscInt(dof)).second)
-                constraints.push_back({PetscInt(dof), c, cell->vertex(v), moving});
+                constraints.push_back({PetscInt(dof), c, cell->vertex(v), moving,
+                                       space.mesh().mesh().cells[cell->id().get_coarse_cell_id()][v]});
             }
           }
         }
@@ -163,7 +164,9 @@ namespace heart::ale
     std::string bad;
     for (const Constraint &c : constraints)
     {
-      const double value = c.moving ? wall.value(c.x, c.component) : 0.0;
+      const double value = !c.moving              ? 0.0
+                           : received_wall.empty() ? wall.value(c.x, c.component)
+                                                   : received_wall.at(c.vertex)[c.component];
       if (!std::isfinite(value))
         bad = "ALE/Boundary displacement is not finite at " + where(c.x) + ", t = " + std::to_string(t) + " s";
       d(c.dof) = value;
@@ -246,6 +249,86 @@ namespace heart::ale
     d       = accepted;
     ghosted = d;
     gather(ghosted, gathered);
+  }
+
+  void MeshLifting::wall_vertices(std::vector<unsigned int> &ids, std::vector<dealii::Point<3>> &points) const
+  {
+    std::map<unsigned int, dealii::Point<3>> wall;
+    for (const Constraint &c : constraints)
+      if (c.moving)
+        wall[c.vertex] = c.x;
+    ids.clear();
+    points.clear();
+    for (const auto &[id, x] : wall)
+    {
+      ids.push_back(id);
+      points.push_back(x);
+    }
+  }
+
+  void MeshLifting::set_wall_displacement(const std::vector<double> &values)
+  {
+    std::vector<unsigned int>     ids;
+    std::vector<dealii::Point<3>> points;
+    wall_vertices(ids, points);
+    if (values.size() != 3 * ids.size())
+      throw RunError("ale: " + std::to_string(values.size()) + " wall displacement values for " +
+                     std::to_string(ids.size()) + " wall vertices");
+    for (std::size_t k = 0; k < ids.size(); ++k)
+      for (unsigned int c = 0; c < 3; ++c)
+        received_wall[ids[k]][c] = values[3 * k + c];
+  }
+
+  void MeshLifting::local_vertices(std::vector<unsigned int> &ids, std::vector<dealii::Point<3>> &points,
+                                   std::vector<char> &owned) const
+  {
+    // Vertex id -> (position, owned), over the locally owned cells.
+    std::map<unsigned int, std::pair<dealii::Point<3>, char>> found;
+    const TetMesh                                             &mesh = space.mesh().mesh();
+    for (const auto &cell : space.dofs().active_cell_iterators())
+      if (cell->is_locally_owned())
+        for (unsigned int v = 0; v < 4; ++v)
+          found[mesh.cells[cell->id().get_coarse_cell_id()][v]] = {cell->vertex(v),
+                                                                   char(space.owned().is_element(cell->vertex_dof_index(v, 0)))};
+    ids.clear();
+    points.clear();
+    owned.clear();
+    for (const auto &[id, entry] : found)
+    {
+      ids.push_back(id);
+      points.push_back(entry.first);
+      owned.push_back(entry.second);
+    }
+  }
+
+  std::vector<double> MeshLifting::displacement_at_local_vertices() const
+  {
+    std::map<unsigned int, std::array<double, 3>> found;
+    const TetMesh                                 &mesh = space.mesh().mesh();
+    unsigned int                                   k    = 0;
+    for (const auto &cell : space.dofs().active_cell_iterators())
+      if (cell->is_locally_owned())
+      {
+        for (unsigned int v = 0; v < 4; ++v)
+          for (unsigned int c = 0; c < 3; ++c)
+            found[mesh.cells[cell->id().get_coarse_cell_id()][v]][c] = gathered[positions[12 * k + 3 * v + c]];
+        ++k;
+      }
+    std::vector<double> out;
+    out.reserve(3 * found.size());
+    for (const auto &[id, d] : found)
+      out.insert(out.end(), d.begin(), d.end());
+    return out;
+  }
+
+  double MeshLifting::shortest_edge() const
+  {
+    double shortest = std::numeric_limits<double>::max();
+    for (const auto &x : reference)
+      for (unsigned int a = 0; a < 4; ++a)
+        for (unsigned int b = a + 1; b < 4; ++b)
+          shortest = std::min(shortest, (x[a] - x[b]).norm());
+    return dealii::Utilities::MPI::min(shortest, space.comm());
   }
 
   MeshQuality MeshLifting::quality() const

@@ -10,6 +10,7 @@
 #include <deal.II/base/function_parser.h>
 #include <deal.II/lac/petsc_vector.h>
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,19 @@ namespace heart::ale
     /// Puts the last accepted d_ALE back (after a failed step, so that it can be written).
     void restore_accepted();
 
+    /// The vertices of the moving boundaries whose DoFs this rank owns (mesh vertex ids, sorted)
+    /// and their reference positions: the points of a received wall displacement.
+    void wall_vertices(std::vector<unsigned int> &ids, std::vector<dealii::Point<3>> &points) const;
+    /// From now on the moving boundaries take this displacement (3 per wall vertex, in the order
+    /// of wall_vertices()) instead of the Boundary displacement function.
+    void set_wall_displacement(const std::vector<double> &d);
+    /// The vertices of the locally owned cells (mesh ids, sorted), their positions and whether
+    /// this rank owns their DoFs; d_ALE at them (3 per vertex).
+    void local_vertices(std::vector<unsigned int> &ids, std::vector<dealii::Point<3>> &points,
+                        std::vector<char> &owned) const;
+    std::vector<double> displacement_at_local_vertices() const;
+    double              shortest_edge() const;
+
     MeshQuality quality() const;
     std::string write(const std::string &dir, const std::string &name, unsigned int index, double t) const;
 
@@ -74,7 +88,10 @@ namespace heart::ale
       unsigned int     component;
       dealii::Point<3> x;
       bool             moving;
+      unsigned int     vertex; ///< mesh vertex id
     };
+    /// A received wall displacement per mesh vertex id (empty: the function).
+    std::map<unsigned int, Tensor<1, 3>>         received_wall;
     std::vector<Constraint>                      constraints;
     std::vector<PetscInt>                        fixed_rows;
     dealii::FunctionParser<3>                    wall;

@@ -457,10 +457,15 @@ namespace heart::coupling
         replay.reset();
         finished = true;
         if (!failures.empty())
-          throw CouplingError(exit_run_failure,
-                              std::string("replayed outputs differ from the recording (") +
-                                (settings.replay_tolerance == 0 ? "bitwise" : "tolerance " +
-                                   std::to_string(settings.replay_tolerance)) + "):" + failures);
+          {
+            std::ostringstream allowed;
+            if (settings.replay_tolerance == 0)
+              allowed << "bitwise";
+            else
+              allowed << "relative tolerance " << settings.replay_tolerance;
+            throw CouplingError(exit_run_failure,
+                                "replayed outputs differ from the recording (" + allowed.str() + "):" + failures);
+          }
         return report;
       }
     for (auto &c : channels)

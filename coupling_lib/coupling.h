@@ -34,7 +34,7 @@ namespace heart::coupling
   {
     std::string channel;
     long        records = 0;
-    double      max_abs = 0, max_rel = 0;
+    double      max_abs = 0, max_rel = 0; ///< max_rel: over the largest recorded magnitude
   };
 
   /// "largest difference 1.2e-13 (relative 3.4e-15)": in scientific notation, as the

@@ -393,9 +393,8 @@ namespace heart::coupling
       }
     for (std::size_t i = 0; i < row.size(); ++i)
       {
-        const double d = std::abs(mine[i] - row[i]);
-        s.difference.max_abs = std::max(s.difference.max_abs, d);
-        s.difference.max_rel = std::max(s.difference.max_rel, d / std::max(std::abs(row[i]), 1e-300));
+        s.difference.max_abs   = std::max(s.difference.max_abs, std::abs(mine[i] - row[i]));
+        s.difference.max_value = std::max(s.difference.max_value, std::abs(row[i]));
       }
     ++s.difference.records;
   }
@@ -408,7 +407,8 @@ namespace heart::coupling
         {
           Difference d = s.difference;
           MPI_Allreduce(MPI_IN_PLACE, &d.max_abs, 1, MPI_DOUBLE, MPI_MAX, comm);
-          MPI_Allreduce(MPI_IN_PLACE, &d.max_rel, 1, MPI_DOUBLE, MPI_MAX, comm);
+          MPI_Allreduce(MPI_IN_PLACE, &d.max_value, 1, MPI_DOUBLE, MPI_MAX, comm);
+          d.max_rel = d.max_abs / std::max(d.max_value, 1e-300);
           list.push_back(d);
         }
     return list;

@@ -72,7 +72,9 @@ namespace heart::coupling
     {
       std::string channel;
       long        records = 0;
-      double      max_abs = 0, max_rel = 0;
+      /// max_rel is max_abs over the largest recorded magnitude of the channel: a field's
+      /// near-zero entries would make an entry-wise ratio meaningless.
+      double      max_abs = 0, max_rel = 0, max_value = 0;
     };
     /// Collective: the largest differences of every compared channel.
     std::vector<Difference> differences() const;

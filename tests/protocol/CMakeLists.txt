@@ -5,6 +5,10 @@ add_executable(fake_fsi fake_fsi.cc)
 target_link_libraries(fake_fsi circulation_model)
 deal_ii_setup_target(fake_fsi)
 
+add_executable(fake_wall fake_wall.cc)
+target_link_libraries(fake_wall heart_common)
+deal_ii_setup_target(fake_wall)
+
 foreach(role mechanics ale)
   add_executable(mesh_pair_${role} mesh_pair.cc)
   target_compile_definitions(mesh_pair_${role} PRIVATE MESH_PAIR_PARTICIPANT="${role}")
@@ -12,5 +16,5 @@ foreach(role mechanics ale)
   deal_ii_setup_target(mesh_pair_${role})
 endforeach()
 
-set_target_properties(fake_fsi mesh_pair_mechanics mesh_pair_ale PROPERTIES
+set_target_properties(fake_fsi fake_wall mesh_pair_mechanics mesh_pair_ale PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/protocol)

@@ -1,14 +1,17 @@
 """ale_solver through the launcher on the pipe of configs/ale_pipe_stress.prm at CI size: the
 lifted volume against the analytical volume of the contracted pipe for both liftings, an
-inversion that stops the run with the step and the place while the outputs stay readable, and
-a bad formulation refused before the run."""
+inversion that stops the run with the step and the place while the outputs stay readable, a
+bad formulation refused before the run; and coupled to a stand-in for mechanics_fsi_solver
+(tests/protocol/fake_wall.cc) that sends d^n on Σ and receives d_ALE, against the same lifting
+run alone, then replayed from the recording."""
 
 import csv
 import json
 import math
+import subprocess
 import unittest
 
-from support import LAUNCHER, TemporaryFolder, run
+from support import BUILD, LAUNCHER, TemporaryFolder, environment, run
 from test_fluid import PYTHON, shipped_builder, shipped_scene
 
 
@@ -70,6 +73,61 @@ class Ale(unittest.TestCase):
             self.assertNotEqual(r.returncode, 0)
             self.assertIn("ALE/Formulation", r.stdout + r.stderr)
             self.assertFalse((tmp / "refused" / "ale.csv").exists())
+
+
+CONTRACTION = "-{t}*x*sin(62.83185307*z); -{t}*y*sin(62.83185307*z); 0"
+
+
+def coupled_scene(case, builder, name, source, wall):
+    return (f"subsection Scene\n  set Name = {name}\n  set Participants = ale:2{', mechanics:1' if source == 'mechanics' else ''}\nend\n"
+            f"subsection Case\n  set Folder = {case}\n  set Preprocessing scene = {builder}\nend\n"
+            "subsection Time\n  set Time step = 0.025\n  set End time = 0.25\nend\n"
+            "subsection Coupling\n  set Record = true\n  set Replay tolerance = 1e-8\nend\n"
+            "subsection ALE\n  set Lifting = nonlinear\n"
+            f"  set Wall displacement source = {source}\n  set Boundary displacement = {wall}\nend\n"
+            + (f"subsection Mechanics\n  set Wall displacement = {CONTRACTION.format(t='t')}\nend\n"
+               if source == "mechanics" else ""))
+
+
+class Coupled(unittest.TestCase):
+    def mpirun(self, tmp, apps, scene_path, replay=None):
+        command = ["mpirun", "--oversubscribe", "--bind-to", "none"]
+        for i, (program, ranks) in enumerate(apps):
+            command += ([":"] if i else []) + ["-np", str(ranks), str(program), str(scene_path)]
+            command += ["--replay", str(replay)] if replay else []
+        env = environment(tmp)
+        env["OMPI_MCA_mpi_yield_when_idle"] = "1"
+        return subprocess.run(command, env=env, capture_output=True, text=True, timeout=300)
+
+    def test_coupled_lifting_equals_the_lifting_alone_and_replays(self):
+        with TemporaryFolder() as tmp:
+            case = tmp / "pipe"
+            builder = shipped_builder(tmp, "preprocess_womersley_pipe.prm", case, 0.0015)
+            # The case folder first (the launcher builds it for the stand-alone run).
+            alone = tmp / "alone.prm"
+            # d_ALE^{n+1} lifts d^n: alone, the wall function is the fake's one step earlier.
+            alone.write_text(coupled_scene(case, builder, "alone", "function", CONTRACTION.format(t="(t-0.025)")))
+            r = run([PYTHON, LAUNCHER, "run", alone], tmp, timeout=300)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            coupled = tmp / "coupled.prm"
+            coupled.write_text(coupled_scene(case, builder, "coupled", "mechanics", "0; 0; 0"))
+            r = self.mpirun(tmp, [(BUILD / "bin" / "ale_solver", 2), (BUILD / "tests" / "protocol" / "fake_wall", 1)],
+                            coupled)
+            self.assertEqual(r.returncode, 0, r.stdout[-3000:] + r.stderr[-3000:])
+            got, expected = read_rows(tmp / "coupled" / "ale.csv"), read_rows(tmp / "alone" / "ale.csv")
+            self.assertEqual(len(got), 10)
+            for a, b in zip(got, expected):
+                for key in ("min_det_F", "worst_quality", "volume_change"):
+                    self.assertAlmostEqual(a[key], b[key], delta=1e-9 * abs(b[key]) + 1e-14, msg=key)
+            # The fake checked d_ALE = d on Σ at every step; it received 10 fields.
+            self.assertEqual(len(read_rows(tmp / "coupled" / "fake_wall.csv")), 10)
+            # Alone from the recording, on the same and on another rank count: the same d_ALE to
+            # 1e-8 of its largest value, the solvers' tolerance (not bitwise: docs/ale.md, replay).
+            for ranks in (2, 1):
+                r = self.mpirun(tmp, [(BUILD / "bin" / "ale_solver", ranks)], coupled,
+                                replay=tmp / "coupled" / "recording")
+                self.assertEqual(r.returncode, 0, r.stdout[-3000:] + r.stderr[-3000:])
+                self.assertRegex(r.stdout + r.stderr, r"replay: channel 'd_ALE' over 10 records: largest difference")
 
 
 if __name__ == "__main__":
