@@ -2,10 +2,6 @@
 
 #include "errors.h"
 
-#include <deal.II/base/data_out_base.h>
-
-#include <filesystem>
-#include <fstream>
 #include <sstream>
 
 namespace heart::ale
@@ -36,6 +32,7 @@ namespace heart::ale
     , linear(context.comm, matrix, lifting.owned_nodes(),
              lifting.linear() ? BlockLinearSolver::Method::cg_amg : BlockLinearSolver::Method::amg, "ale")
     , newton(lifting, matrix, linear, space.owned_vector(), settings(p), context.timers)
+    , series(context.comm, context.output_dir, "d_ale")
   {
     reference_volume = lifting.quality().volume;
     context.logger.info("ale: " + std::to_string(fluid_mesh.points.size()) + " vertices, " +
@@ -146,16 +143,7 @@ namespace heart::ale
 
   void LiftingDriver::write_fields(double t, unsigned int index)
   {
-    const std::string dir = context.output_dir + "/fields";
-    if (context.logger.is_root())
-      std::filesystem::create_directories(dir);
-    MPI_Barrier(context.comm);
-    series.emplace_back(t, "fields/" + lifting.write(dir, "d_ale", index, t));
-    if (context.logger.is_root())
-    {
-      std::ofstream pvd(context.output_dir + "/d_ale.pvd");
-      dealii::DataOutBase::write_pvd_record(pvd, series);
-    }
+    series.add(t, lifting.write(series.directory(), "d_ale", index, t));
   }
 
   void LiftingDriver::summarise(Summary &summary, long steps) const

@@ -4,6 +4,7 @@
 #include "block_linear_solver.h"
 #include "cell_matrix.h"
 #include "csv_writer.h"
+#include "field_series.h"
 #include "mechanics_link.h"
 #include "mesh_lifting.h"
 #include "newton_solver.h"
@@ -48,7 +49,7 @@ namespace heart::ale
     BlockLinearSolver                           linear;
     NewtonSolver                                newton;
     std::unique_ptr<CsvWriter>                  csv;
-    std::vector<std::pair<double, std::string>> series;
+    FieldSeries                                 series;
     double                                      reference_volume = 0;
     MeshQuality                                 worst;           ///< the worst quality over the run
     double                                      worst_time = 0;

@@ -13,16 +13,6 @@
 
 namespace heart::ale
 {
-  namespace
-  {
-    std::string where(const Tensor<1, 3> &x)
-    {
-      std::ostringstream s;
-      s << "(" << x[0] << ", " << x[1] << ", " << x[2] << ") m";
-      return s.str();
-    }
-  } // namespace
-
   MeshLifting::MeshLifting(const SimplexSpace &space, const AleParameters &parameters, Timers &timers)
     : space(space)
     , p(parameters)
@@ -65,13 +55,12 @@ namespace heart::ale
         throw RunError("ale: the displacement DoFs are not numbered vertex by vertex");
       nodes.push_back(support.at(dof));
     }
-    relevant_dofs.assign(relevant.begin(), relevant.end());
     d                = space.owned_vector();
     accepted         = space.owned_vector();
     ghosted          = space.ghosted_vector();
     ghosted_accepted = space.ghosted_vector();
-    gather(ghosted, gathered);
-    gather(ghosted_accepted, gathered_base);
+    space.gather(ghosted, gathered);
+    space.gather(ghosted_accepted, gathered_base);
     cells = reference_cells;
     // V_0 of the stiffening: the mean reference cell volume, so that k is about 1.
     double volume = 0;
@@ -135,12 +124,6 @@ namespace heart::ale
       fixed_rows.push_back(c.dof);
   }
 
-  void MeshLifting::gather(const dealii::PETScWrappers::MPI::Vector &v, std::vector<double> &out) const
-  {
-    out.resize(relevant_dofs.size());
-    v.extract_subvector_to(relevant_dofs.begin(), relevant_dofs.end(), out.begin());
-  }
-
   void MeshLifting::build_cells()
   {
     // The last step's mesh X + d_ALE^n: the increment's problem lives there.
@@ -168,12 +151,12 @@ namespace heart::ale
                            : received_wall.empty() ? wall.value(c.x, c.component)
                                                    : received_wall.at(c.vertex)[c.component];
       if (!std::isfinite(value))
-        bad = "ALE/Boundary displacement is not finite at " + where(c.x) + ", t = " + std::to_string(t) + " s";
+        bad = "ALE/Boundary displacement is not finite at " + position_text(c.x) + ", t = " + std::to_string(t) + " s";
       d(c.dof) = value;
     }
     d.compress(dealii::VectorOperation::insert);
     ghosted = d;
-    gather(ghosted, gathered);
+    space.gather(ghosted, gathered);
     if (dealii::Utilities::MPI::max(int(!bad.empty()), space.comm()))
       throw RunError("ale: " + (bad.empty() ? std::string("boundary data not finite on another rank") : bad));
   }
@@ -201,7 +184,7 @@ namespace heart::ale
         if (inverted.empty())
         {
           const Tensor<1, 3> centre = 0.25 * (reference[k][0] + reference[k][1] + reference[k][2] + reference[k][3]);
-          inverted = "inverted element at " + where(centre) + " (reference position) at t = " + std::to_string(time) + " s";
+          inverted = "inverted element at " + position_text(centre) + " (reference position)";
         }
         s.R.fill(0);
         s.K.fill(0);
@@ -212,43 +195,28 @@ namespace heart::ale
       if (jacobian)
         jacobian->set_cell(k, s.K.data());
     }
-    residual.compress(dealii::VectorOperation::add);
-    const bool any_inverted = dealii::Utilities::MPI::max(int(!inverted.empty()), space.comm());
-    if (jacobian)
-      jacobian->finish(fixed_rows, residual);
-    else
-    {
-      for (const PetscInt row : fixed_rows)
-        residual(row) = 0;
-      residual.compress(dealii::VectorOperation::insert);
-    }
-    if (any_inverted)
-      throw RunError("ale: " + (inverted.empty() ? std::string("inverted element on another rank") : inverted));
-    const double norm = residual.l2_norm();
-    if (!std::isfinite(norm))
-      throw RunError("ale: the residual is not finite at t = " + std::to_string(time) + " s");
-    return norm;
+    return finish_assembly(residual, jacobian, fixed_rows, true, "ale", inverted, "at t = " + std::to_string(time) + " s");
   }
 
   void MeshLifting::update(const dealii::PETScWrappers::MPI::Vector &increment)
   {
     d += increment;
     ghosted = d;
-    gather(ghosted, gathered);
+    space.gather(ghosted, gathered);
   }
 
   void MeshLifting::accept_step()
   {
     accepted         = d;
     ghosted_accepted = accepted;
-    gather(ghosted_accepted, gathered_base);
+    space.gather(ghosted_accepted, gathered_base);
   }
 
   void MeshLifting::restore_accepted()
   {
     d       = accepted;
     ghosted = d;
-    gather(ghosted, gathered);
+    space.gather(ghosted, gathered);
   }
 
   void MeshLifting::wall_vertices(std::vector<unsigned int> &ids, std::vector<dealii::Point<3>> &points) const
@@ -359,7 +327,7 @@ namespace heart::ale
     m.volume        = dealii::Utilities::MPI::sum(volume, space.comm());
     // The rank that holds the worst cell names it.
     const bool mine = !reference_cells.empty() && worst == m.worst_quality;
-    std::string place = mine ? where(0.25 * (reference[worst_cell][0] + reference[worst_cell][1] +
+    std::string place = mine ? position_text(0.25 * (reference[worst_cell][0] + reference[worst_cell][1] +
                                              reference[worst_cell][2] + reference[worst_cell][3]))
                              : std::string();
     const int owner = dealii::Utilities::MPI::max(mine ? int(dealii::Utilities::MPI::this_mpi_process(space.comm())) : -1,

@@ -68,7 +68,6 @@ namespace heart::ale
 
   private:
     void find_constraints();
-    void gather(const dealii::PETScWrappers::MPI::Vector &v, std::vector<double> &out) const;
     /// The cells on which the problem is posed: the reference mesh, or (incremental) the last step's.
     void build_cells();
 
@@ -97,7 +96,6 @@ namespace heart::ale
     dealii::FunctionParser<3>                    wall;
     double                                       time = 0;
     dealii::PETScWrappers::MPI::Vector           d, ghosted, accepted, ghosted_accepted;
-    std::vector<dealii::types::global_dof_index> relevant_dofs;
     std::vector<double>                          gathered, gathered_base;
   };
 } // namespace heart::ale

@@ -1,6 +1,7 @@
 add_library(heart_common STATIC
   csv_writer.cc
   dealii_mesh.cc
+  field_series.cc
   simplex_space.cc
   logger.cc
   program.cc

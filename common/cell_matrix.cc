@@ -3,6 +3,7 @@
 #include "errors.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace heart
 {
@@ -65,5 +66,30 @@ namespace heart
     for (const PetscInt row : fixed)
       rhs(row) = 0;
     rhs.compress(dealii::VectorOperation::insert);
+  }
+
+  double finish_assembly(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian,
+                         const std::vector<PetscInt> &constrained, bool constrain, const std::string &block,
+                         const std::string &rejected, const std::string &when)
+  {
+    residual.compress(dealii::VectorOperation::add);
+    const MPI_Comm comm        = residual.get_mpi_communicator();
+    const bool     any_rejected = dealii::Utilities::MPI::max(int(!rejected.empty()), comm);
+    // The matrix is finished even then: it stays assembled for a retry with a smaller step.
+    if (jacobian)
+      jacobian->finish(constrained, residual);
+    else if (constrain)
+    {
+      for (const PetscInt row : constrained)
+        residual(row) = 0;
+      residual.compress(dealii::VectorOperation::insert);
+    }
+    if (any_rejected)
+      throw RunError(block + ": " + (rejected.empty() ? std::string("inverted element on another rank") : rejected) +
+                     " " + when);
+    const double norm = residual.l2_norm();
+    if (!std::isfinite(norm))
+      throw RunError(block + ": the residual is not finite " + when);
+    return norm;
   }
 } // namespace heart

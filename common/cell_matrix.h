@@ -49,4 +49,13 @@ namespace heart
     std::vector<double> block_values; ///< the cells' blocks, in the order given to the constructor
     unsigned int        entries_per_cell = 0;
   };
+
+  /// Ends a block's assembly (collective): sums the residual over the ranks; with a matrix,
+  /// CellMatrix::finish, else, when `constrain`, zero residual rows for the `constrained` DoFs.
+  /// Then a cell the block rejected on any rank stops the run: `rejected` is this rank's reason
+  /// (empty if none), and the error reads "<block>: <reason> <when>". A non-finite residual
+  /// stops it too. Returns |R|.
+  double finish_assembly(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian,
+                         const std::vector<PetscInt> &constrained, bool constrain, const std::string &block,
+                         const std::string &rejected, const std::string &when);
 } // namespace heart

@@ -1,5 +1,7 @@
 #include "dealii_mesh.h"
 
+#include <sstream>
+
 #include "errors.h"
 
 #include <deal.II/grid/grid_tools.h>
@@ -12,6 +14,13 @@
 
 namespace heart
 {
+  std::string position_text(const dealii::Tensor<1, 3> &x)
+  {
+    std::ostringstream s;
+    s << "(" << x[0] << ", " << x[1] << ", " << x[2] << ") m";
+    return s.str();
+  }
+
   void build_triangulation(const TetMesh &mesh, dealii::Triangulation<3> &triangulation)
   {
     std::vector<dealii::Point<3>> vertices;

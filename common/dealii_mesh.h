@@ -14,6 +14,9 @@ namespace heart
 {
   /// A serial deal.II triangulation with the mesh's vertices in its order, its cells in its order
   /// (material ids kept) and its tagged faces as boundary ids.
+  /// "(x, y, z) m": where something happened, for messages.
+  std::string position_text(const dealii::Tensor<1, 3> &x);
+
   void build_triangulation(const TetMesh &mesh, dealii::Triangulation<3> &triangulation);
 
   /// Every rank holds the (setup-time, serial) mesh and keeps its METIS part of it.

@@ -37,6 +37,7 @@ namespace heart
     handler.distribute_dofs(element);
     owned_dofs = handler.locally_owned_dofs();
     dealii::DoFTools::extract_locally_relevant_dofs(handler, relevant_dofs);
+    relevant_list.assign(relevant_dofs.begin(), relevant_dofs.end());
   }
 
   dealii::PETScWrappers::MPI::Vector SimplexSpace::owned_vector() const
@@ -47,6 +48,12 @@ namespace heart
   dealii::PETScWrappers::MPI::Vector SimplexSpace::ghosted_vector() const
   {
     return dealii::PETScWrappers::MPI::Vector(owned_dofs, relevant_dofs, comm());
+  }
+
+  void SimplexSpace::gather(const dealii::PETScWrappers::MPI::Vector &ghosted, std::vector<double> &out) const
+  {
+    out.resize(relevant_list.size());
+    ghosted.extract_subvector_to(relevant_list.begin(), relevant_list.end(), out.begin());
   }
 
   std::vector<dealii::types::global_dof_index> SimplexSpace::boundary_dofs(const std::vector<unsigned int> &ids,

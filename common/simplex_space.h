@@ -65,6 +65,10 @@ namespace heart
 
     /// A vector of owned entries, and one with the ghosts too.
     dealii::PETScWrappers::MPI::Vector owned_vector() const;
+    /// The locally relevant entries of a ghosted vector of this space as a plain array, in the
+    /// order of relevant() (relevant().index_within_set(dof) finds a DoF's entry): the cell
+    /// loops read arrays, not PETSc's element access.
+    void gather(const dealii::PETScWrappers::MPI::Vector &ghosted, std::vector<double> &out) const;
     dealii::PETScWrappers::MPI::Vector ghosted_vector() const;
 
     /// Owned DoFs of the given components on faces with the given boundary ids (none: empty).
@@ -85,5 +89,6 @@ namespace heart
     dealii::FESystem<3>    element;
     dealii::DoFHandler<3>  handler;
     dealii::IndexSet       owned_dofs, relevant_dofs;
+    std::vector<dealii::types::global_dof_index> relevant_list; ///< relevant_dofs, expanded
   };
 } // namespace heart

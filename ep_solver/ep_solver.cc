@@ -9,6 +9,7 @@
 #include "mesh_tags.h"
 #include "tet_mesh.h"
 #include "errors.h"
+#include "field_series.h"
 #include "monodomain.h"
 #include "program.h"
 #include "single_cell.h"
@@ -581,7 +582,9 @@ namespace heart::ep
     ActivationMap       map(model.nodes().size(), threshold, repolarisation_threshold);
     auto                progress = context.make_progress(n_steps, n_steps * dt);
     std::vector<double> before;
-    std::vector<std::pair<double, std::string>> series; // (time, pvtu) for fields.pvd
+    std::unique_ptr<FieldSeries> series;
+    if (field_output)
+      series = std::make_unique<FieldSeries>(context.comm, context.output_dir, "fields");
     const auto write_fields = [&](double t) {
       if (!field_output)
         return;
@@ -596,18 +599,8 @@ namespace heart::ep
         fields.push_back({"T_act_kPa", &tension});
         fields.push_back({"SL_um", &length});
       }
-      series.emplace_back(t, "fields/" + model.write(context.output_dir + "/fields", "fields",
-                                                     unsigned(series.size()), t, fields));
-      if (context.logger.is_root())
-        {
-          // Rewritten each time, so that a killed run leaves a readable series.
-          std::ofstream pvd(context.output_dir + "/fields.pvd");
-          dealii::DataOutBase::write_pvd_record(pvd, series);
-        }
+      series->add(t, model.write(series->directory(), "fields", unsigned(series->size()), t, fields));
     };
-    if (field_output && context.logger.is_root())
-      std::filesystem::create_directories(context.output_dir + "/fields");
-    MPI_Barrier(context.comm);
     write_fields(0.0);
     for (long step = 1; step <= n_steps; ++step)
       {

@@ -10,6 +10,7 @@
 #include "ep_link.h"
 #include "flow_driver.h"
 #include "errors.h"
+#include "field_series.h"
 #include "implicit_coupling.h"
 #include "longitudinal_shortening.h"
 #include "mesh_tags.h"
@@ -510,19 +511,11 @@ namespace heart::mechanics
       columns.push_back({"newton_iterations", ""});
       csv = std::make_unique<CsvWriter>(context.output_dir + "/dynamics.csv", columns);
     }
-    std::vector<std::pair<double, std::string>> series;
-    const auto output = [&](double t, long index) {
-      series.emplace_back(t, "fields/" + solid.write(context.output_dir + "/fields", "displacement", unsigned(index), t));
-      if (context.logger.is_root())
-      {
-        // Not fields.pvd: in a coupled scene that is ep_solver's series (which carries d too).
-        std::ofstream pvd(context.output_dir + "/displacement.pvd");
-        dealii::DataOutBase::write_pvd_record(pvd, series);
-      }
+    // Not fields.pvd: in a coupled scene that is ep_solver's series (which carries d too).
+    FieldSeries series(context.comm, context.output_dir, "displacement");
+    const auto  output = [&](double t, long index) {
+      series.add(t, solid.write(series.directory(), "displacement", unsigned(index), t));
     };
-    if (context.logger.is_root())
-      std::filesystem::create_directories(context.output_dir + "/fields");
-    MPI_Barrier(context.comm);
     output(0.0, 0);
     const auto shortening = open_shortening(context, solid);
     auto          progress = context.make_progress(n_steps, n_steps * dt);

@@ -2,10 +2,6 @@
 
 #include "errors.h"
 
-#include <deal.II/base/data_out_base.h>
-
-#include <filesystem>
-#include <fstream>
 #include <sstream>
 
 namespace heart::mechanics
@@ -36,6 +32,7 @@ namespace heart::mechanics
     , linear(context.comm, jacobian,
              p.velocity_amg ? FluidLinearSolver::VelocityPreconditioner::amg : FluidLinearSolver::VelocityPreconditioner::ilu)
     , newton(fluid, jacobian, linear, space.owned_vector(), settings(p), context.timers)
+    , series(context.comm, context.output_dir, "flow")
   {
     fluid.track(p.pressure_points);
     if (p.reference_velocity == "womersley")
@@ -163,16 +160,7 @@ namespace heart::mechanics
 
   void FlowDriver::write_fields(double t, unsigned int index)
   {
-    const std::string dir = context.output_dir + "/fields";
-    if (context.logger.is_root())
-      std::filesystem::create_directories(dir);
-    MPI_Barrier(context.comm);
-    series.emplace_back(t, "fields/" + fluid.write(dir, "flow", index, t));
-    if (context.logger.is_root())
-    {
-      std::ofstream pvd(context.output_dir + "/flow.pvd");
-      dealii::DataOutBase::write_pvd_record(pvd, series);
-    }
+    series.add(t, fluid.write(series.directory(), "flow", index, t));
   }
 
   void FlowDriver::summarise(Summary &summary, long steps, unsigned long newton, unsigned long gmres) const

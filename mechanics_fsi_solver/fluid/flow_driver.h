@@ -2,6 +2,7 @@
 
 #include "cell_matrix.h"
 #include "csv_writer.h"
+#include "field_series.h"
 #include "fluid_dynamics.h"
 #include "fluid_linear_solver.h"
 #include "newton_solver.h"
@@ -46,7 +47,7 @@ namespace heart::mechanics
     FluidLinearSolver                           linear;
     NewtonSolver                                newton;
     std::unique_ptr<CsvWriter>                  csv;
-    std::vector<std::pair<double, std::string>> series;
+    FieldSeries                                 series;
     std::vector<double>                         last_row;
     std::unique_ptr<dealii::Function<3>>        exact; ///< the Reference velocity, if any
     const WomersleyFlow                        *womersley = nullptr; ///< the same, when it is Womersley's

@@ -9,16 +9,6 @@
 
 namespace heart::mechanics
 {
-  namespace
-  {
-    std::string where(const dealii::Point<3> &x)
-    {
-      std::ostringstream s;
-      s << "(" << x[0] << ", " << x[1] << ", " << x[2] << ") m";
-      return s.str();
-    }
-  } // namespace
-
   FluidDynamics::FluidDynamics(const SimplexSpace &space, const FluidParameters &parameters, Timers &timers)
     : space(space)
     , p(parameters)
@@ -48,12 +38,11 @@ namespace heart::mechanics
         }
         reference.push_back({{cell->vertex(0), cell->vertex(1), cell->vertex(2), cell->vertex(3)}});
       }
-    relevant_dofs.assign(relevant.begin(), relevant.end());
     u            = space.owned_vector();
     ghosted      = space.ghosted_vector();
     old          = space.ghosted_vector();
     extrapolated = space.ghosted_vector();
-    gather(ghosted, gathered_u);
+    space.gather(ghosted, gathered_u);
     displacement.assign(4 * cells.size(), dealii::Tensor<1, 3>());
     mesh_velocity.assign(4 * cells.size(), dealii::Tensor<1, 3>());
     velocity.initialize("x,y,z,t", p.velocity_function, {}, true);
@@ -178,7 +167,7 @@ namespace heart::mechanics
     }
     u.compress(dealii::VectorOperation::insert);
     ghosted = u;
-    gather(ghosted, gathered_u);
+    space.gather(ghosted, gathered_u);
     old     = ghosted;
   }
 
@@ -203,7 +192,7 @@ namespace heart::mechanics
             before[c] = displacement[4 * k + v][c];
           }
           if (!std::isfinite(d.norm()))
-            bad_data = "Mechanics/Fluid/Mesh motion is not finite at " + where(X) + ", t = " + std::to_string(t) + " s";
+            bad_data = "Mechanics/Fluid/Mesh motion is not finite at " + position_text(X) + ", t = " + std::to_string(t) + " s";
           displacement[4 * k + v]  = d;
           mesh_velocity[4 * k + v] = (d - before) / p.element.dt;
         }
@@ -221,12 +210,12 @@ namespace heart::mechanics
       }
       if (!std::isfinite(value))
         bad_data = "Mechanics/Fluid/" + std::string(c.wall ? "Mesh motion" : "Velocity function") + " is not finite at " +
-                   where(c.x) + ", t = " + std::to_string(t) + " s";
+                   position_text(c.x) + ", t = " + std::to_string(t) + " s";
       u(c.dof) = value;
     }
     u.compress(dealii::VectorOperation::insert);
     ghosted = u;
-    gather(ghosted, gathered_u);
+    space.gather(ghosted, gathered_u);
     for (auto &[id, f] : pressures)
     {
       f->set_time(t);
@@ -272,12 +261,6 @@ namespace heart::mechanics
     return n;
   }
 
-  void FluidDynamics::gather(const dealii::PETScWrappers::MPI::Vector &v, std::vector<double> &out) const
-  {
-    out.resize(relevant_dofs.size());
-    v.extract_subvector_to(relevant_dofs.begin(), relevant_dofs.end(), out.begin());
-  }
-
   double FluidDynamics::assemble(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian)
   {
     return assemble_residual(residual, jacobian, true);
@@ -287,8 +270,8 @@ namespace heart::mechanics
                                           bool constrain)
   {
     Timers::Scope scope(timers.section(jacobian ? "fluid assembly (residual + Jacobian)" : "fluid assembly (residual)"));
-    gather(old, gathered_old);
-    gather(extrapolated, gathered_w);
+    space.gather(old, gathered_old);
+    space.gather(extrapolated, gathered_w);
     residual = 0;
     VmsLesElement::State  s;
     VmsLesElement::Vector R;
@@ -309,8 +292,7 @@ namespace heart::mechanics
       {
         // Recorded, not thrown: every rank must reach the collective end of the assembly.
         if (inverted.empty())
-          inverted = "inverted fluid element at " + where(cells[k]->center()) + " (reference position) at t = " +
-                     std::to_string(time) + " s";
+          inverted = "inverted fluid element at " + position_text(cells[k]->center()) + " (reference position)";
         R.fill(0);
         for (auto &row : *K)
           row.fill(0);
@@ -327,29 +309,15 @@ namespace heart::mechanics
       if (jacobian)
         jacobian->set_cell(k, &(*K)[0][0]);
     }
-    residual.compress(dealii::VectorOperation::add);
-    const bool any_inverted = dealii::Utilities::MPI::max(int(!inverted.empty()), space.comm());
-    if (jacobian)
-      jacobian->finish(dirichlet, residual);
-    else if (constrain)
-    {
-      for (const PetscInt row : dirichlet)
-        residual(row) = 0;
-      residual.compress(dealii::VectorOperation::insert);
-    }
-    if (any_inverted)
-      throw RunError("fluid: " + (inverted.empty() ? std::string("inverted element on another rank") : inverted));
-    const double norm = residual.l2_norm();
-    if (!std::isfinite(norm))
-      throw RunError("fluid: the residual is not finite at t = " + std::to_string(time) + " s");
-    return norm;
+    return finish_assembly(residual, jacobian, dirichlet, constrain, "fluid", inverted,
+                           "at t = " + std::to_string(time) + " s");
   }
 
   void FluidDynamics::update(const dealii::PETScWrappers::MPI::Vector &increment)
   {
     u += increment;
     ghosted = u;
-    gather(ghosted, gathered_u);
+    space.gather(ghosted, gathered_u);
   }
 
   void FluidDynamics::accept_step() { old = ghosted; }

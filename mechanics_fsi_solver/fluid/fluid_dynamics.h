@@ -83,7 +83,6 @@ namespace heart::mechanics
     void cell_values(const std::vector<double> &gathered, unsigned int k, VmsLesElement::Vector &out) const;
     /// Area normal of a face (outward, current configuration).
     std::array<double, 3> area_normal(const Face &face, const VmsLesElement::Vertices &x) const;
-    void gather(const dealii::PETScWrappers::MPI::Vector &v, std::vector<double> &out) const;
     /// DoF i (0..15) of cell k in the current iterate (plain array reads: the derived
     /// quantities run every step, and PETSc element access costs a ghost-form lookup each).
     double value(unsigned int k, unsigned int i) const { return gathered_u[positions[16 * k + i]]; }
@@ -116,7 +115,6 @@ namespace heart::mechanics
     double                             time = 0;
     /// u (owned) and with ghosts; u^n and the extrapolated state, with ghosts.
     dealii::PETScWrappers::MPI::Vector u, ghosted, old, extrapolated;
-    std::vector<dealii::types::global_dof_index> relevant_dofs;
     /// u (kept current with every change of u), u^n and the extrapolated state, at the relevant DoFs.
     std::vector<double>                          gathered_u, gathered_old, gathered_w;
     /// d_ALE^{n+1} and u_ALE at each cell's vertices (cell k, vertex v at 4k + v); the mesh

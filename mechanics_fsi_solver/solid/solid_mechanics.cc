@@ -16,16 +16,6 @@
 
 namespace heart::mechanics
 {
-  namespace
-  {
-    std::string where(const Point<3> &x)
-    {
-      std::ostringstream s;
-      s << "(" << x[0] << ", " << x[1] << ", " << x[2] << ") m";
-      return s.str();
-    }
-  } // namespace
-
   SolidMechanics::SolidMechanics(MPI_Comm comm, const SolidParameters &parameters, Timers &timers)
     : comm(comm)
     , parameters(parameters)
@@ -227,7 +217,7 @@ namespace heart::mechanics
       {
         // Recorded, not thrown: every rank must still reach the collective end of assembly.
         if (inverted.empty())
-          inverted = "inverted element at " + where(cell->center()) +
+          inverted = "inverted element at " + position_text(cell->center()) +
                      " (det F = " + std::to_string(dealii::determinant(F)) + ")";
         continue;
       }
@@ -423,26 +413,8 @@ namespace heart::mechanics
       if (with_tangent)
         jacobian->set_cell(k, K);
     }
-    residual.compress(dealii::VectorOperation::add);
-    if (dealii::Utilities::MPI::max(int(!inverted.empty()), comm))
-    {
-      if (with_tangent)
-        jacobian->finish(fixed, residual); // leaves the matrix assembled for the next attempt
-      throw RunError("mechanics: " + (inverted.empty() ? std::string("inverted element on another rank") : inverted) +
-                     " at load factor " + std::to_string(load));
-    }
-    if (with_tangent)
-      jacobian->finish(fixed, residual);
-    else
-    {
-      for (const PetscInt row : fixed)
-        residual(row) = 0;
-      residual.compress(dealii::VectorOperation::insert);
-    }
-    const double norm = residual.l2_norm();
-    if (!std::isfinite(norm))
-      throw RunError("mechanics: the residual is not finite at load factor " + std::to_string(load));
-    return norm;
+    return finish_assembly(residual, jacobian, fixed, true, "mechanics", inverted,
+                           "at load factor " + std::to_string(load));
   }
 
   void SolidMechanics::update(const dealii::PETScWrappers::MPI::Vector &increment)
