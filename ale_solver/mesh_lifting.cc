@@ -83,37 +83,16 @@ namespace heart::ale
     std::set<unsigned int>  found;
     std::vector<dealii::types::global_dof_index> local(12);
     for (const bool moving : {true, false})
-    {
-      const std::vector<unsigned int> &ids = moving ? p.moving : p.fixed;
-      for (const auto &cell : space.dofs().active_cell_iterators())
-      {
-        if (cell->is_artificial())
-          continue;
+      found = space.for_each_boundary_vertex(moving ? p.moving : p.fixed, [&](const auto &cell, unsigned int v, unsigned int) {
         cell->get_dof_indices(local);
-        for (const unsigned int f : cell->face_indices())
+        for (unsigned int c = 0; c < 3; ++c)
         {
-          if (!cell->face(f)->at_boundary())
-            continue;
-          const unsigned int id = cell->face(f)->boundary_id();
-          found.insert(id);
-          if (!std::count(ids.begin(), ids.end(), id))
-            continue;
-          for (unsigned int v = 0; v < 4; ++v)
-          {
-            bool on_face = false;
-            for (unsigned int w = 0; w < 3; ++w)
-              on_face = on_face || cell->vertex_index(v) == cell->face(f)->vertex_index(w);
-            for (unsigned int c = 0; c < 3 && on_face; ++c)
-            {
-              const auto dof = local[3 * v + c];
-              if (owned.is_element(dof) && seen.insert(PetscInt(dof)).second)
-                constraints.push_back({PetscInt(dof), c, cell->vertex(v), moving,
-                                       space.mesh().mesh().cells[cell->id().get_coarse_cell_id()][v]});
-            }
-          }
+          const auto dof = local[3 * v + c];
+          if (owned.is_element(dof) && seen.insert(PetscInt(dof)).second)
+            constraints.push_back({PetscInt(dof), c, cell->vertex(v), moving,
+                                   space.mesh().mesh().cells[cell->id().get_coarse_cell_id()][v]});
         }
-      }
-    }
+      });
     std::vector<unsigned int> named = p.moving;
     named.insert(named.end(), p.fixed.begin(), p.fixed.end());
     for (const unsigned int id : named)

@@ -1,5 +1,7 @@
 #include "simplex_space.h"
 
+#include <algorithm>
+
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_simplex_p.h>
 #include <deal.II/grid/grid_tools.h>
@@ -54,6 +56,32 @@ namespace heart
   {
     out.resize(relevant_list.size());
     ghosted.extract_subvector_to(relevant_list.begin(), relevant_list.end(), out.begin());
+  }
+
+  std::set<unsigned int> SimplexSpace::for_each_boundary_vertex(
+    const std::vector<unsigned int> &ids,
+    const std::function<void(const dealii::DoFHandler<3>::active_cell_iterator &, unsigned int, unsigned int)> &f) const
+  {
+    std::set<unsigned int> found;
+    for (const auto &cell : handler.active_cell_iterators())
+    {
+      if (cell->is_artificial())
+        continue;
+      for (const unsigned int face : cell->face_indices())
+      {
+        if (!cell->face(face)->at_boundary())
+          continue;
+        const unsigned int id = cell->face(face)->boundary_id();
+        found.insert(id);
+        if (!std::count(ids.begin(), ids.end(), id))
+          continue;
+        for (unsigned int v = 0; v < cell->n_vertices(); ++v)
+          for (unsigned int w = 0; w < cell->face(face)->n_vertices(); ++w)
+            if (cell->vertex_index(v) == cell->face(face)->vertex_index(w))
+              f(cell, v, id);
+      }
+    }
+    return found;
   }
 
   std::vector<dealii::types::global_dof_index> SimplexSpace::boundary_dofs(const std::vector<unsigned int> &ids,

@@ -9,7 +9,9 @@
 #include <deal.II/fe/mapping_fe.h>
 #include <deal.II/lac/petsc_vector.h>
 
+#include <functional>
 #include <memory>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -74,6 +76,14 @@ namespace heart
     /// Owned DoFs of the given components on faces with the given boundary ids (none: empty).
     std::vector<dealii::types::global_dof_index> boundary_dofs(const std::vector<unsigned int> &ids,
                                                                const std::vector<bool>         &components) const;
+
+    /// Calls f(cell, v, id) for each vertex v of each boundary face with an id in `ids`, on every
+    /// cell this rank knows, owned or ghost: a vertex whose DoFs this rank owns may lie only on
+    /// other ranks' boundary faces. A vertex on several such faces comes once per face. Returns
+    /// every boundary id seen on those cells.
+    std::set<unsigned int> for_each_boundary_vertex(
+      const std::vector<unsigned int> &ids,
+      const std::function<void(const dealii::DoFHandler<3>::active_cell_iterator &, unsigned int, unsigned int)> &f) const;
 
     /// A named field of the output: a ghosted vector of this space and the name of each component
     /// (equal names make a vector field in ParaView).

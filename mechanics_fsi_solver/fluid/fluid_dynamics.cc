@@ -120,34 +120,20 @@ namespace heart::mechanics
     std::vector<dealii::types::global_dof_index> local(VmsLesElement::n_dofs);
     // Walls first: a vertex on a wall and on an inflow section (its rim) is a wall vertex.
     for (const bool walls : {true, false})
-    {
-      const std::vector<unsigned int> &ids = walls ? p.walls : p.velocity_boundaries;
-      for (const auto &cell : space.dofs().active_cell_iterators())
-      {
-        if (cell->is_artificial())
-          continue;
-        cell->get_dof_indices(local);
-        for (const unsigned int f : cell->face_indices())
-        {
-          if (!cell->face(f)->at_boundary() || !std::count(ids.begin(), ids.end(), cell->face(f)->boundary_id()))
-            continue;
-          for (unsigned int v = 0; v < 4; ++v)
-          {
-            bool on_face = false;
-            for (unsigned int w = 0; w < 3; ++w)
-              on_face = on_face || cell->vertex_index(v) == cell->face(f)->vertex_index(w);
-            for (unsigned int c = 0; c < 3 && on_face; ++c)
-            {
-              const auto dof = local[4 * v + c];
-              if (owned.is_element(dof) && seen.insert(PetscInt(dof)).second)
-                constraints.push_back({PetscInt(dof), c, cell->vertex(v), walls});
-              if (int(cell->face(f)->boundary_id()) == p.force_boundary && owned.is_element(dof))
-                forced[c].insert(PetscInt(dof));
-            }
-          }
-        }
-      }
-    }
+      space.for_each_boundary_vertex(walls ? p.walls : p.velocity_boundaries,
+                                     [&](const auto &cell, unsigned int v, unsigned int id) {
+                                       cell->get_dof_indices(local);
+                                       for (unsigned int c = 0; c < 3; ++c)
+                                       {
+                                         const auto dof = local[4 * v + c];
+                                         if (!owned.is_element(dof))
+                                           continue;
+                                         if (seen.insert(PetscInt(dof)).second)
+                                           constraints.push_back({PetscInt(dof), c, cell->vertex(v), walls});
+                                         if (int(id) == p.force_boundary)
+                                           forced[c].insert(PetscInt(dof));
+                                       }
+                                     });
     for (const Constraint &c : constraints)
       dirichlet.push_back(c.dof);
     for (unsigned int c = 0; c < 3; ++c)
