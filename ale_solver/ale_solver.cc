@@ -5,14 +5,12 @@
 // mechanics_fsi_solver: d^n on Σ in, d_ALE^{n+1} out, concurrently with ep_solver.
 
 #include "ale_parameters.h"
+#include "dealii_mesh.h"
 #include "errors.h"
 #include "lifting_driver.h"
 #include "mechanics_link.h"
 #include "program.h"
 #include "summary.h"
-#include "tet_mesh.h"
-
-#include <filesystem>
 
 namespace heart::ale
 {
@@ -30,20 +28,16 @@ namespace heart::ale
     {
       if (scene.case_folder.empty())
         throw InputError(scene.file, "Case/Folder", "", "ale_solver needs a case folder with a fluid mesh");
-      folder = scene.case_folder;
-      p      = AleParameters::parse(prm, scene);
+      p = AleParameters::parse(prm, scene);
     }
 
     void run(RunContext &context) override
     {
-      const std::string file = folder + "/fluid.msh";
-      if (!std::filesystem::exists(file))
-        throw InputError(context.scene.file, "Case/Folder", folder, "has no fluid.msh (a fluid case, docs/geometry.md)");
       Summary                        summary;
       std::unique_ptr<LiftingDriver> driver;
       {
         Timers::Scope scope(context.timers.section("ale set-up (mesh, DoFs, matrix pattern)"));
-        driver = std::make_unique<LiftingDriver>(context, p, read_mesh(file, {}));
+        driver = std::make_unique<LiftingDriver>(context, p, read_fluid_case(context.scene));
       }
       // The coupling's set-up is collective over the launch.
       std::unique_ptr<coupling::Coupling> coupling;
@@ -64,7 +58,6 @@ namespace heart::ale
     }
 
   private:
-    std::string   folder;
     AleParameters p;
   };
 } // namespace heart::ale

@@ -18,15 +18,12 @@ namespace heart::ale
   MechanicsLink::MechanicsLink(coupling::Coupling &coupling, MeshLifting &l)
     : link(coupling), lifting(l)
   {
-    const double                  h = lifting.shortest_edge();
-    std::vector<unsigned int>     ids;
-    std::vector<dealii::Point<3>> x;
-    std::vector<char>             owned;
+    const double                 h   = lifting.shortest_edge();
+    const std::vector<long>      sigma(lifting.wall_ids().begin(), lifting.wall_ids().end());
+    const std::vector<long>      fluid(lifting.local_ids().begin(), lifting.local_ids().end());
     // The wall vertices are those whose DoFs this rank owns: each is declared once.
-    lifting.wall_vertices(ids, x);
-    link.add_mesh("sigma", points_of(x), std::vector<char>(ids.size(), 1), std::vector<long>(ids.begin(), ids.end()), h);
-    lifting.local_vertices(ids, x, owned);
-    link.add_mesh("fluid", points_of(x), owned, std::vector<long>(ids.begin(), ids.end()), h);
+    link.add_mesh("sigma", points_of(lifting.wall_points()), std::vector<char>(sigma.size(), 1), sigma, h);
+    link.add_mesh("fluid", points_of(lifting.local_points()), lifting.local_owned(), fluid, h);
     for (const auto &c : coupling::fluid_domain_channels())
       link.add_channel(c);
   }

@@ -10,6 +10,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 namespace heart::ale
 {
@@ -17,18 +18,21 @@ namespace heart::ale
     : space(space)
     , p(parameters)
     , timers(timers)
-    , wall(3)
+    , wall_function(3)
   {
     Timers::Scope scope(timers.section("ale setup"));
     if (space.fe().n_components() != 3 || space.fe().degree != 1)
       throw RunError("MeshLifting: needs a P1 space with 3 components");
-    std::vector<dealii::types::global_dof_index> local(12);
+    for (unsigned int i = 0; i < 12; ++i)
+      if (space.fe().system_to_component_index(i) != std::make_pair(i % 3, i / 3))
+        throw RunError("MeshLifting: the P1 DoFs of a cell are not numbered vertex by vertex");
+    std::vector<dealii::types::global_dof_index> cell_dofs_here(12);
     const dealii::IndexSet                       &relevant = space.relevant();
     for (const auto &cell : space.dofs().active_cell_iterators())
       if (cell->is_locally_owned())
       {
-        cell->get_dof_indices(local);
-        for (const auto dof : local)
+        cell->get_dof_indices(cell_dofs_here);
+        for (const auto dof : cell_dofs_here)
         {
           dofs.push_back(dof);
           positions.push_back(unsigned(relevant.index_within_set(dof)));
@@ -36,11 +40,7 @@ namespace heart::ale
         std::array<Tensor<1, 3>, 4> x;
         for (unsigned int v = 0; v < 4; ++v)
           for (unsigned int c = 0; c < 3; ++c)
-          {
             x[v][c] = cell->vertex(v)[c];
-            if (space.fe().system_to_component_index(3 * v + c) != std::make_pair(c, v))
-              throw RunError("MeshLifting: the P1 DoFs of a cell are not numbered vertex by vertex");
-          }
         reference.push_back(x);
         reference_cells.emplace_back(x);
       }
@@ -69,8 +69,9 @@ namespace heart::ale
     const double total = dealii::Utilities::MPI::sum(volume, space.comm());
     const double count = dealii::Utilities::MPI::sum(double(reference_cells.size()), space.comm());
     harmonic           = HarmonicLifting(p.stiffening, total / count);
-    wall.initialize("x,y,z,t", p.boundary_displacement, {}, true);
+    wall_function.initialize("x,y,z,t", p.boundary_displacement, {}, true);
     find_constraints();
+    list_vertices();
   }
 
   void MeshLifting::find_constraints()
@@ -81,13 +82,13 @@ namespace heart::ale
     const dealii::IndexSet &owned = space.owned();
     std::set<PetscInt>      seen;
     std::set<unsigned int>  found;
-    std::vector<dealii::types::global_dof_index> local(12);
+    std::vector<dealii::types::global_dof_index> cell_dofs_here(12);
     for (const bool moving : {true, false})
       found = space.for_each_boundary_vertex(moving ? p.moving : p.fixed, [&](const auto &cell, unsigned int v, unsigned int) {
-        cell->get_dof_indices(local);
+        cell->get_dof_indices(cell_dofs_here);
         for (unsigned int c = 0; c < 3; ++c)
         {
-          const auto dof = local[3 * v + c];
+          const auto dof = cell_dofs_here[3 * v + c];
           if (owned.is_element(dof) && seen.insert(PetscInt(dof)).second)
             constraints.push_back({PetscInt(dof), c, cell->vertex(v), moving,
                                    space.mesh().mesh().cells[cell->id().get_coarse_cell_id()][v]});
@@ -120,15 +121,15 @@ namespace heart::ale
   {
     Timers::Scope scope(timers.section("ale step set-up"));
     time = t;
-    wall.set_time(t);
+    wall_function.set_time(t);
     if (p.incremental)
       build_cells();
     std::string bad;
     for (const Constraint &c : constraints)
     {
       const double value = !c.moving              ? 0.0
-                           : received_wall.empty() ? wall.value(c.x, c.component)
-                                                   : received_wall.at(c.vertex)[c.component];
+                           : received_wall.empty() ? wall_function.value(c.x, c.component)
+                                                   : received_wall[3 * c.wall + c.component];
       if (!std::isfinite(value))
         bad = "ALE/Boundary displacement is not finite at " + position_text(c.x) + ", t = " + std::to_string(t) + " s";
       d(c.dof) = value;
@@ -198,73 +199,59 @@ namespace heart::ale
     space.gather(ghosted, gathered);
   }
 
-  void MeshLifting::wall_vertices(std::vector<unsigned int> &ids, std::vector<dealii::Point<3>> &points) const
+  void MeshLifting::list_vertices()
   {
-    std::map<unsigned int, dealii::Point<3>> wall;
+    // Sorted by mesh vertex id: the order of the coupling's meshes.
+    std::map<unsigned int, dealii::Point<3>> on_wall;
     for (const Constraint &c : constraints)
       if (c.moving)
-        wall[c.vertex] = c.x;
-    ids.clear();
-    points.clear();
-    for (const auto &[id, x] : wall)
+        on_wall[c.vertex] = c.x;
+    std::map<unsigned int, unsigned int> index;
+    for (const auto &[id, x] : on_wall)
     {
-      ids.push_back(id);
-      points.push_back(x);
+      index[id] = unsigned(wall.ids.size());
+      wall.ids.push_back(id);
+      wall.points.push_back(x);
+    }
+    for (Constraint &c : constraints)
+      if (c.moving)
+        c.wall = index.at(c.vertex);
+    // The vertices of the locally owned cells: (position, owned, where one of its cells lists its DoFs).
+    std::map<unsigned int, std::tuple<dealii::Point<3>, char, unsigned int>> found;
+    const TetMesh                                                           &mesh = space.mesh().mesh();
+    unsigned int                                                             k    = 0;
+    for (const auto &cell : space.dofs().active_cell_iterators())
+      if (cell->is_locally_owned())
+      {
+        for (unsigned int v = 0; v < 4; ++v)
+          found[mesh.cells[cell->id().get_coarse_cell_id()][v]] = {
+            cell->vertex(v), char(space.owned().is_element(cell->vertex_dof_index(v, 0))), 12 * k + 3 * v};
+        ++k;
+      }
+    for (const auto &[id, entry] : found)
+    {
+      local.ids.push_back(id);
+      local.points.push_back(std::get<0>(entry));
+      local.owned.push_back(std::get<1>(entry));
+      local.positions.push_back(std::get<2>(entry));
     }
   }
 
   void MeshLifting::set_wall_displacement(const std::vector<double> &values)
   {
-    std::vector<unsigned int>     ids;
-    std::vector<dealii::Point<3>> points;
-    wall_vertices(ids, points);
-    if (values.size() != 3 * ids.size())
+    if (values.size() != 3 * wall.ids.size())
       throw RunError("ale: " + std::to_string(values.size()) + " wall displacement values for " +
-                     std::to_string(ids.size()) + " wall vertices");
-    for (std::size_t k = 0; k < ids.size(); ++k)
-      for (unsigned int c = 0; c < 3; ++c)
-        received_wall[ids[k]][c] = values[3 * k + c];
-  }
-
-  void MeshLifting::local_vertices(std::vector<unsigned int> &ids, std::vector<dealii::Point<3>> &points,
-                                   std::vector<char> &owned) const
-  {
-    // Vertex id -> (position, owned), over the locally owned cells.
-    std::map<unsigned int, std::pair<dealii::Point<3>, char>> found;
-    const TetMesh                                             &mesh = space.mesh().mesh();
-    for (const auto &cell : space.dofs().active_cell_iterators())
-      if (cell->is_locally_owned())
-        for (unsigned int v = 0; v < 4; ++v)
-          found[mesh.cells[cell->id().get_coarse_cell_id()][v]] = {cell->vertex(v),
-                                                                   char(space.owned().is_element(cell->vertex_dof_index(v, 0)))};
-    ids.clear();
-    points.clear();
-    owned.clear();
-    for (const auto &[id, entry] : found)
-    {
-      ids.push_back(id);
-      points.push_back(entry.first);
-      owned.push_back(entry.second);
-    }
+                     std::to_string(wall.ids.size()) + " wall vertices");
+    received_wall = values;
   }
 
   std::vector<double> MeshLifting::displacement_at_local_vertices() const
   {
-    std::map<unsigned int, std::array<double, 3>> found;
-    const TetMesh                                 &mesh = space.mesh().mesh();
-    unsigned int                                   k    = 0;
-    for (const auto &cell : space.dofs().active_cell_iterators())
-      if (cell->is_locally_owned())
-      {
-        for (unsigned int v = 0; v < 4; ++v)
-          for (unsigned int c = 0; c < 3; ++c)
-            found[mesh.cells[cell->id().get_coarse_cell_id()][v]][c] = gathered[positions[12 * k + 3 * v + c]];
-        ++k;
-      }
     std::vector<double> out;
-    out.reserve(3 * found.size());
-    for (const auto &[id, d] : found)
-      out.insert(out.end(), d.begin(), d.end());
+    out.reserve(3 * local.positions.size());
+    for (const unsigned int at : local.positions)
+      for (unsigned int c = 0; c < 3; ++c)
+        out.push_back(gathered[positions[at + c]]);
     return out;
   }
 

@@ -10,7 +10,6 @@
 #include <deal.II/base/function_parser.h>
 #include <deal.II/lac/petsc_vector.h>
 
-#include <map>
 #include <string>
 #include <vector>
 
@@ -48,15 +47,17 @@ namespace heart::ale
 
     /// The vertices of the moving boundaries whose DoFs this rank owns (mesh vertex ids, sorted)
     /// and their reference positions: the points of a received wall displacement.
-    void wall_vertices(std::vector<unsigned int> &ids, std::vector<dealii::Point<3>> &points) const;
+    const std::vector<unsigned int>     &wall_ids() const { return wall.ids; }
+    const std::vector<dealii::Point<3>> &wall_points() const { return wall.points; }
     /// From now on the moving boundaries take this displacement (3 per wall vertex, in the order
-    /// of wall_vertices()) instead of the Boundary displacement function.
+    /// of wall_ids()) instead of the Boundary displacement function.
     void set_wall_displacement(const std::vector<double> &d);
     /// The vertices of the locally owned cells (mesh ids, sorted), their positions and whether
     /// this rank owns their DoFs; d_ALE at them (3 per vertex).
-    void local_vertices(std::vector<unsigned int> &ids, std::vector<dealii::Point<3>> &points,
-                        std::vector<char> &owned) const;
-    std::vector<double> displacement_at_local_vertices() const;
+    const std::vector<unsigned int>     &local_ids() const { return local.ids; }
+    const std::vector<dealii::Point<3>> &local_points() const { return local.points; }
+    const std::vector<char>             &local_owned() const { return local.owned; }
+    std::vector<double>                  displacement_at_local_vertices() const;
     double              shortest_edge() const;
 
     MeshQuality quality() const;
@@ -68,6 +69,8 @@ namespace heart::ale
 
   private:
     void find_constraints();
+    /// The wall and local vertex lists, once.
+    void list_vertices();
     /// The cells on which the problem is posed: the reference mesh, or (incremental) the last step's.
     void build_cells();
 
@@ -88,12 +91,23 @@ namespace heart::ale
       dealii::Point<3> x;
       bool             moving;
       unsigned int     vertex; ///< mesh vertex id
+      unsigned int     wall = 0; ///< moving: its position in the wall list
     };
-    /// A received wall displacement per mesh vertex id (empty: the function).
-    std::map<unsigned int, Tensor<1, 3>>         received_wall;
+    /// Mesh vertex ids and positions; of the local list also the ownership and where one of the
+    /// vertex's cells lists its DoFs (an index into `positions`).
+    struct VertexList
+    {
+      std::vector<unsigned int>     ids;
+      std::vector<dealii::Point<3>> points;
+      std::vector<char>             owned;
+      std::vector<unsigned int>     positions;
+    };
+    VertexList wall, local;
+    /// A received wall displacement, 3 per wall vertex (empty: the function).
+    std::vector<double>                          received_wall;
     std::vector<Constraint>                      constraints;
     std::vector<PetscInt>                        fixed_rows;
-    dealii::FunctionParser<3>                    wall;
+    dealii::FunctionParser<3>                    wall_function;
     double                                       time = 0;
     dealii::PETScWrappers::MPI::Vector           d, ghosted, accepted, ghosted_accepted;
     std::vector<double>                          gathered, gathered_base;

@@ -1,5 +1,6 @@
 #include "dealii_mesh.h"
 
+#include <filesystem>
 #include <sstream>
 
 #include "errors.h"
@@ -14,6 +15,14 @@
 
 namespace heart
 {
+  TetMesh read_fluid_case(const SceneSettings &scene)
+  {
+    const std::string file = scene.case_folder + "/fluid.msh";
+    if (!std::filesystem::exists(file))
+      throw InputError(scene.file, "Case/Folder", scene.case_folder, "has no fluid.msh (a fluid case, docs/geometry.md)");
+    return read_mesh(file, {});
+  }
+
   std::string position_text(const dealii::Tensor<1, 3> &x)
   {
     std::ostringstream s;

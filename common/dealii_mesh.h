@@ -1,5 +1,6 @@
 #pragma once
 
+#include "scene.h"
 #include "tet_mesh.h"
 
 #include <deal.II/base/tensor.h>
@@ -14,6 +15,10 @@ namespace heart
 {
   /// A serial deal.II triangulation with the mesh's vertices in its order, its cells in its order
   /// (material ids kept) and its tagged faces as boundary ids.
+  /// The fluid mesh of the scene's case folder (its fluid.msh); a case without one is an
+  /// InputError naming the scene's Case/Folder.
+  TetMesh read_fluid_case(const SceneSettings &scene);
+
   /// "(x, y, z) m": where something happened, for messages.
   std::string position_text(const dealii::Tensor<1, 3> &x);
 

@@ -567,14 +567,11 @@ namespace heart::mechanics
 
   void MechanicsFsiSolver::run_fluid(RunContext &context) const
   {
-    const std::string file = folder + "/fluid.msh";
-    if (!std::filesystem::exists(file))
-      throw InputError(context.scene.file, "Case/Folder", folder, "has no fluid.msh (a fluid case, docs/geometry.md)");
     Summary                     summary;
     std::unique_ptr<FlowDriver> driver;
     {
       Timers::Scope scope(context.timers.section("fluid set-up (mesh, DoFs, matrix pattern)"));
-      driver = std::make_unique<FlowDriver>(context, fluid, read_mesh(file, {}));
+      driver = std::make_unique<FlowDriver>(context, fluid, read_fluid_case(context.scene));
     }
     driver->run(summary);
     if (!context.logger.is_root())
