@@ -1,13 +1,15 @@
 // ale_solver: the motion of the fluid domain (reference paper sec. 2.5). The wall displacement
 // on Σ is lifted into the fluid mesh by the paper's nonlinear, quality-weighted fictitious
-// solid or by the harmonic extension; the sections stay fixed. It runs alone on a prescribed
-// wall displacement (the mesh-quality stress test, kinematic scenes), or coupled to
+// solid or by a linear one (harmonic, linear elastic); the sections stay fixed. It runs alone on
+// a prescribed wall displacement (kinematic scenes; the mesh-quality stress test, which compares
+// the liftings), or coupled to
 // mechanics_fsi_solver: d^n on Σ in, d_ALE^{n+1} out, concurrently with ep_solver.
 
 #include "ale_parameters.h"
 #include "dealii_mesh.h"
 #include "errors.h"
 #include "lifting_driver.h"
+#include "lifting_study.h"
 #include "mechanics_link.h"
 #include "program.h"
 #include "summary.h"
@@ -21,7 +23,8 @@ namespace heart::ale
     std::string purpose() const override
     {
       return "fluid-domain motion: the wall displacement lifted into the fluid mesh by the reference "
-             "paper's nonlinear quality-weighted lifting (Newton, GMRES + AMG) or the harmonic one (CG + AMG)";
+             "paper's nonlinear quality-weighted lifting (Newton, GMRES + AMG) or a linear one, harmonic or "
+             "linear elastic (CG + AMG); or the stress test comparing them";
     }
     void declare_parameters(dealii::ParameterHandler &prm) const override { AleParameters::declare(prm); }
     void parse_parameters(dealii::ParameterHandler &prm, const SceneSettings &scene) override
@@ -33,11 +36,24 @@ namespace heart::ale
 
     void run(RunContext &context) override
     {
-      Summary                        summary;
+      Summary summary;
+      if (!p.compare.empty())
+        LiftingStudy(context, p, read_fluid_case(context.scene)).run(summary);
+      else
+        run_lifting(context, summary);
+      if (!context.logger.is_root())
+        return;
+      summary.add("scene", context.scene.name);
+      summary.merge_into(context.summary_file());
+    }
+
+  private:
+    void run_lifting(RunContext &context, Summary &summary)
+    {
       std::unique_ptr<LiftingDriver> driver;
       {
         Timers::Scope scope(context.timers.section("ale set-up (mesh, DoFs, matrix pattern)"));
-        driver = std::make_unique<LiftingDriver>(context, p, read_fluid_case(context.scene));
+        driver = std::make_unique<LiftingDriver>(context, p, read_fluid_case(context.scene), context.output_dir);
       }
       // The coupling's set-up is collective over the launch.
       std::unique_ptr<coupling::Coupling> coupling;
@@ -51,13 +67,8 @@ namespace heart::ale
       driver->run(summary, link.get());
       if (coupling)
         context.report_replay(coupling->finish());
-      if (!context.logger.is_root())
-        return;
-      summary.add("scene", context.scene.name);
-      summary.merge_into(context.summary_file());
     }
 
-  private:
     AleParameters p;
   };
 } // namespace heart::ale

@@ -2,6 +2,7 @@
 
 #include "errors.h"
 
+#include <chrono>
 #include <sstream>
 
 namespace heart::ale
@@ -15,16 +16,18 @@ namespace heart::ale
       s.tolerance           = p.newton_tolerance;
       s.increment_tolerance = 1e-12; // round-off of d_ALE
       s.linear_tolerance    = p.linear_tolerance;
-      s.linear              = p.lifting == AleParameters::Lifting::harmonic; // one solve
+      s.linear              = p.choice.linear(); // one solve
       s.timer               = "ale linear solve";
       s.backtracking        = 10; // a full Newton step can invert cells near the moving wall
       return s;
     }
   } // namespace
 
-  LiftingDriver::LiftingDriver(RunContext &context, const AleParameters &parameters, const TetMesh &fluid_mesh)
+  LiftingDriver::LiftingDriver(RunContext &context, const AleParameters &parameters, const TetMesh &fluid_mesh,
+                               const std::string &output_dir)
     : context(context)
     , p(parameters)
+    , output_dir(output_dir)
     , mesh(context.comm, fluid_mesh)
     , space(mesh, 1, 3)
     , lifting(space, p, context.timers)
@@ -32,14 +35,14 @@ namespace heart::ale
     , linear(context.comm, matrix, lifting.owned_nodes(),
              lifting.linear() ? BlockLinearSolver::Method::cg_amg : BlockLinearSolver::Method::amg, "ale")
     , newton(lifting, matrix, linear, space.owned_vector(), settings(p), context.timers)
-    , series(context.comm, context.output_dir, "d_ale")
+    , series(context.comm, output_dir, "d_ale")
   {
-    reference_volume = lifting.quality().volume;
-    context.logger.info("ale: " + std::to_string(fluid_mesh.points.size()) + " vertices, " +
-                        (p.lifting == AleParameters::Lifting::nonlinear ? std::string("nonlinear lifting (Newton, GMRES + AMG)")
-                                                                         : "harmonic lifting (CG + AMG), stiffening " +
-                                                                             std::to_string(p.stiffening)) +
-                        (p.incremental ? ", incremental" : ", total"));
+    const MeshQuality at_rest = lifting.quality();
+    reference_volume          = at_rest.volume;
+    reference_cavity          = at_rest.cavity_volume;
+    context.logger.info("ale: " + std::to_string(fluid_mesh.points.size()) + " vertices, " + p.choice.label() +
+                        " lifting" + (p.choice.linear() ? " (CG + AMG)" : " (Newton, GMRES + AMG)") +
+                        (p.choice.incremental ? ", incremental" : ", total"));
   }
 
   void LiftingDriver::run(Summary &summary, MechanicsLink *link)
@@ -58,8 +61,10 @@ namespace heart::ale
         coupling::set_current_step(step);
         if (link)
           link->receive_wall(step - 1); // d^n: explicit in the geometry, as the paper
+        const auto start = std::chrono::steady_clock::now();
         lifting.begin_step(t);          // the wall displacement on the moving boundaries
         const NewtonRecord record  = solve_step(step, t);
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         const MeshQuality  quality = lifting.quality();
         if (quality.inverted > 0)
           throw RunError("ale: " + std::to_string(quality.inverted) + " inverted element(s) in time step " +
@@ -68,7 +73,7 @@ namespace heart::ale
         lifting.accept_step();
         if (link)
           link->send_lifting(step); // d_ALE^{n+1}
-        write_row(t, record, quality);
+        write_row(t, record, quality, seconds);
         if (step % context.scene.output_every == 0)
           write_fields(t, unsigned(step / context.scene.output_every));
         progress->update(step, t);
@@ -82,7 +87,7 @@ namespace heart::ale
       summary.add("ale_failed_at_s", step * dt);
       summarise(summary, step - 1);
       if (context.logger.is_root())
-        summary.merge_into(context.summary_file());
+        summary.merge_into(output_dir + "/summary.json");
       throw;
     }
     progress->finish("done");
@@ -93,7 +98,8 @@ namespace heart::ale
   {
     double             reference = 0;
     const NewtonRecord record    = newton.solve(reference, [&](unsigned int it) {
-      return it == 0 && (p.rebuild_every_step || step == 1);
+      // A constant matrix keeps its AMG hierarchy for the whole run.
+      return it == 0 && (step == 1 || (p.rebuild_every_step && !lifting.constant_operator()));
     });
     newton_iterations += record.iterations();
     for (const unsigned int k : record.linear_iterations)
@@ -111,18 +117,19 @@ namespace heart::ale
   {
     if (!context.logger.is_root())
       return;
-    csv = std::make_unique<CsvWriter>(context.output_dir + "/ale.csv",
+    csv = std::make_unique<CsvWriter>(output_dir + "/ale.csv",
                                       std::vector<CsvWriter::Column>{{"t", "s"},
                                                                      {"min_det_F", ""},
                                                                      {"best_quality", ""},
                                                                      {"worst_quality", ""},
                                                                      {"inverted_elements", ""},
                                                                      {"volume_change", ""},
+                                                                     {"ejection_fraction", ""},
                                                                      {"newton_iterations", ""},
                                                                      {"krylov_iterations", ""}});
   }
 
-  void LiftingDriver::write_row(double t, const NewtonRecord &record, const MeshQuality &q)
+  void LiftingDriver::write_row(double t, const NewtonRecord &record, const MeshQuality &q, double seconds)
   {
     unsigned int krylov = 0;
     for (const unsigned int k : record.linear_iterations)
@@ -132,13 +139,15 @@ namespace heart::ale
       worst      = q;
       worst_time = t;
     }
+    const double ejection = 1 - q.cavity_volume / reference_cavity;
+    rows.push_back({t, ejection, q.worst_quality, q.min_det_F, record.iterations(), krylov, seconds});
     std::ostringstream line;
-    line << "t = " << t << " s: min det F " << q.min_det_F << ", quality " << q.best_quality << " .. " << q.worst_quality
+    line << "t = " << t << " s: ejection " << ejection << ", min det F " << q.min_det_F << ", quality " << q.best_quality << " .. " << q.worst_quality
          << " (worst at " << q.worst_place << "), " << record.iterations() << " Newton, " << krylov << " Krylov";
     context.logger.info(line.str());
     if (csv)
       csv->write_row({t, q.min_det_F, q.best_quality, q.worst_quality, double(q.inverted),
-                      q.volume / reference_volume - 1, double(record.iterations()), double(krylov)});
+                      q.volume / reference_volume - 1, ejection, double(record.iterations()), double(krylov)});
   }
 
   void LiftingDriver::write_fields(double t, unsigned int index)

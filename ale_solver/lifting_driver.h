@@ -26,22 +26,34 @@ namespace heart::ale
   class LiftingDriver
   {
   public:
-    LiftingDriver(RunContext &context, const AleParameters &parameters, const TetMesh &mesh);
+    /// Outputs go to `output_dir` (the program's output folder, or one lifting's folder of the
+    /// stress test).
+    LiftingDriver(RunContext &context, const AleParameters &parameters, const TetMesh &mesh, const std::string &output_dir);
     /// The time loop; with a link, each step's wall displacement is received (d^n) and its
-    /// d_ALE^{n+1} sent.
+    /// d_ALE^{n+1} sent. A failed step writes the last valid state and throws.
     void run(Summary &summary, MechanicsLink *link = nullptr);
     MeshLifting &block() { return lifting; }
+
+    /// One accepted step, as in ale.csv.
+    struct StepRow
+    {
+      double       t, ejection_fraction, worst_quality, min_det_F;
+      unsigned int newton, krylov;
+      double       seconds; ///< the step's set-up and solve
+    };
+    const std::vector<StepRow> &history() const { return rows; }
 
   private:
     /// d_ALE at t; returns the Newton record. An inverted element or a failed solve throws.
     NewtonRecord solve_step(long step, double t);
     void         open_time_series();
-    void         write_row(double t, const NewtonRecord &record, const MeshQuality &q);
+    void         write_row(double t, const NewtonRecord &record, const MeshQuality &q, double seconds);
     void         write_fields(double t, unsigned int index);
     void         summarise(Summary &summary, long steps) const;
 
     RunContext                                 &context;
     AleParameters                               p;
+    std::string                                 output_dir;
     DistributedMesh                             mesh;
     SimplexSpace                                space;
     MeshLifting                                 lifting;
@@ -50,7 +62,8 @@ namespace heart::ale
     NewtonSolver                                newton;
     std::unique_ptr<CsvWriter>                  csv;
     FieldSeries                                 series;
-    double                                      reference_volume = 0;
+    double                                      reference_volume = 0, reference_cavity = 0;
+    std::vector<StepRow>                        rows;
     MeshQuality                                 worst;           ///< the worst quality over the run
     double                                      worst_time = 0;
     unsigned long                               newton_iterations = 0, krylov_iterations = 0;

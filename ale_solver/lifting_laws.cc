@@ -115,11 +115,30 @@ namespace heart::ale
     return true;
   }
 
+  namespace
+  {
+    /// R = K d for a linear lifting.
+    void apply_stiffness(const double *d, CellSystem &out)
+    {
+      for (unsigned int r = 0; r < 12; ++r)
+      {
+        out.R[r] = 0;
+        for (unsigned int c = 0; c < 12; ++c)
+          out.R[r] += out.K[12 * r + c] * d[c];
+      }
+    }
+  } // namespace
+
+  double VolumeStiffening::weight(const LiftingCell &cell) const
+  {
+    return chi == 0 ? cell.volume : cell.volume * std::pow(V0 / cell.volume, chi);
+  }
+
   bool HarmonicLifting::evaluate(const LiftingCell &cell, const double *d, CellSystem &out) const
   {
     if (!(cell.volume > 0))
       return false;
-    const double k = cell.volume * std::pow(V0 / cell.volume, chi);
+    const double k = stiffening.weight(cell);
     out.K.fill(0);
     for (unsigned int a = 0; a < 4; ++a)
       for (unsigned int b = 0; b < 4; ++b)
@@ -128,12 +147,31 @@ namespace heart::ale
         for (unsigned int i = 0; i < 3; ++i)
           out.K[12 * (3 * a + i) + 3 * b + i] = Kab;
       }
-    for (unsigned int r = 0; r < 12; ++r)
-    {
-      out.R[r] = 0;
-      for (unsigned int c = 0; c < 12; ++c)
-        out.R[r] += out.K[12 * r + c] * d[c];
-    }
+    apply_stiffness(d, out);
+    return true;
+  }
+
+  LinearElasticLifting::LinearElasticLifting(const VolumeStiffening &stiffening, double poisson_ratio)
+    : stiffening(stiffening)
+    , lambda(2 * poisson_ratio / (1 - 2 * poisson_ratio))
+  {}
+
+  bool LinearElasticLifting::evaluate(const LiftingCell &cell, const double *d, CellSystem &out) const
+  {
+    if (!(cell.volume > 0))
+      return false;
+    const double k = stiffening.weight(cell);
+    // K_(ai)(bj) = k (μ ∇N_a·∇N_b δ_ij + μ ∂_j N_a ∂_i N_b + λ ∂_i N_a ∂_j N_b), μ = 1.
+    for (unsigned int a = 0; a < 4; ++a)
+      for (unsigned int b = 0; b < 4; ++b)
+      {
+        const Tensor<1, 3> &ga = cell.gradients[a], &gb = cell.gradients[b];
+        const double        dot = ga * gb;
+        for (unsigned int i = 0; i < 3; ++i)
+          for (unsigned int j = 0; j < 3; ++j)
+            out.K[12 * (3 * a + i) + 3 * b + j] = k * ((i == j ? dot : 0.0) + ga[j] * gb[i] + lambda * ga[i] * gb[j]);
+      }
+    apply_stiffness(d, out);
     return true;
   }
 } // namespace heart::ale

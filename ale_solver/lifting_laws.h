@@ -56,18 +56,42 @@ namespace heart::ale
     static bool evaluate(const LiftingCell &cell, const double *d, CellSystem &out);
   };
 
-  /// The harmonic extension: -div(k ∇d) = 0 per component, with the stiffening
-  /// k = (V_0 / V)^χ of Stein, Tezduyar & Benney 2003 (J Appl Mech 70:58), V the cell's volume in
-  /// the configuration the problem is posed on and V_0 a fixed reference volume: small cells
-  /// (the ones that invert first) are stiffer. χ = 0 is the plain Laplacian. Linear in d.
+  /// The stiffening of the linear liftings by Stein, Tezduyar & Benney 2003 (J Appl Mech 70:58):
+  /// the cell's stiffness is scaled by (V_0 / V)^χ, V the cell's volume in the configuration the
+  /// problem is posed on and V_0 a fixed reference volume, so that small cells (the ones that
+  /// invert first) deform less. χ = 0: no stiffening.
+  struct VolumeStiffening
+  {
+    double chi = 0, V0 = 1;
+    /// V (V_0 / V)^χ: the cell integral's weight.
+    double weight(const LiftingCell &cell) const;
+  };
+
+  /// The harmonic extension: -div(k ∇d) = 0 per component, k the stiffening. Linear in d.
   class HarmonicLifting
   {
   public:
-    HarmonicLifting(double exponent, double reference_volume) : chi(exponent), V0(reference_volume) {}
+    explicit HarmonicLifting(const VolumeStiffening &stiffening) : stiffening(stiffening) {}
     /// R = K d and K; false for a cell with V <= 0.
     bool evaluate(const LiftingCell &cell, const double *d, CellSystem &out) const;
 
   private:
-    double chi, V0;
+    VolumeStiffening stiffening;
+  };
+
+  /// The linear elastic extension (the pseudo-solid of Johnson & Tezduyar 1994, Comput Methods
+  /// Appl Mech Eng 119:73): -div(k σ(d)) = 0, σ = 2 μ ε(d) + λ tr ε(d) I with μ = 1 and
+  /// λ = 2ν / (1 - 2ν) from the Poisson ratio ν, k the stiffening. Unlike the harmonic one, it
+  /// couples the components: a compressed cell pushes sideways. Linear in d.
+  class LinearElasticLifting
+  {
+  public:
+    LinearElasticLifting(const VolumeStiffening &stiffening, double poisson_ratio);
+    /// R = K d and K; false for a cell with V <= 0.
+    bool evaluate(const LiftingCell &cell, const double *d, CellSystem &out) const;
+
+  private:
+    VolumeStiffening stiffening;
+    double           lambda;
   };
 } // namespace heart::ale

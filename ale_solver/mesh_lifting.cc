@@ -43,6 +43,7 @@ namespace heart::ale
             x[v][c] = cell->vertex(v)[c];
         reference.push_back(x);
         reference_cells.emplace_back(x);
+        in_cavity.push_back(p.cavity_subdomain == 0 || cell->material_id() == p.cavity_subdomain);
       }
     // The owned DoFs come in (x, y, z) triples of one vertex: the rigid-body modes of GAMG.
     std::map<dealii::types::global_dof_index, dealii::Point<3>> support;
@@ -57,6 +58,8 @@ namespace heart::ale
     }
     d                = space.owned_vector();
     accepted         = space.owned_vector();
+    previous         = space.owned_vector();
+    masked           = space.owned_vector();
     ghosted          = space.ghosted_vector();
     ghosted_accepted = space.ghosted_vector();
     space.gather(ghosted, gathered);
@@ -68,7 +71,12 @@ namespace heart::ale
       volume += c.volume;
     const double total = dealii::Utilities::MPI::sum(volume, space.comm());
     const double count = dealii::Utilities::MPI::sum(double(reference_cells.size()), space.comm());
-    harmonic           = HarmonicLifting(p.stiffening, total / count);
+    const VolumeStiffening stiffening{p.choice.stiffening, total / count};
+    harmonic = HarmonicLifting(stiffening);
+    elastic  = LinearElasticLifting(stiffening, p.poisson_ratio);
+    if (dealii::Utilities::MPI::sum(std::count(in_cavity.begin(), in_cavity.end(), 1), space.comm()) == 0)
+      throw InputError("fluid mesh: no cell carries the material id " + std::to_string(p.cavity_subdomain) +
+                       " of ALE/Cavity subdomain (common/mesh_tags.h: 11 LV, 12 LA, 13 aorta, 14 ring)");
     wall_function.initialize("x,y,z,t", p.boundary_displacement, {}, true);
     find_constraints();
     list_vertices();
@@ -122,8 +130,24 @@ namespace heart::ale
     Timers::Scope scope(timers.section("ale step set-up"));
     time = t;
     wall_function.set_time(t);
-    if (p.incremental)
+    if (p.choice.incremental)
       build_cells();
+    // d^n + (d^n - d^(n-1)) inside: a motion that goes on as it went needs about one
+    // Newton iteration less. The last step's d_ALE if that guess inverts a cell.
+    const bool extrapolate = p.extrapolate && has_previous;
+    if (extrapolate)
+    {
+      d.sadd(2.0, -1.0, previous);
+      set_boundary_values();
+      if (dealii::Utilities::MPI::min(min_det_F(), space.comm()) > 0)
+        return;
+      d = accepted;
+    }
+    set_boundary_values();
+  }
+
+  void MeshLifting::set_boundary_values()
+  {
     std::string bad;
     for (const Constraint &c : constraints)
     {
@@ -131,7 +155,7 @@ namespace heart::ale
                            : received_wall.empty() ? wall_function.value(c.x, c.component)
                                                    : received_wall[3 * c.wall + c.component];
       if (!std::isfinite(value))
-        bad = "ALE/Boundary displacement is not finite at " + position_text(c.x) + ", t = " + std::to_string(t) + " s";
+        bad = "ALE/Boundary displacement is not finite at " + position_text(c.x) + ", t = " + std::to_string(time) + " s";
       d(c.dof) = value;
     }
     d.compress(dealii::VectorOperation::insert);
@@ -143,6 +167,10 @@ namespace heart::ale
 
   double MeshLifting::assemble(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian)
   {
+    // A total linear lifting's matrix, once assembled, holds for every step.
+    if (constant_operator() && operator_assembled)
+      jacobian = nullptr;
+    operator_assembled = operator_assembled || jacobian;
     Timers::Scope scope(timers.section(jacobian ? "ale assembly (residual + Jacobian)" : "ale assembly (residual)"));
     residual = 0;
     CellSystem                                   s;
@@ -154,10 +182,8 @@ namespace heart::ale
     {
       // The incremental problem's unknown is the increment from the last step.
       for (unsigned int i = 0; i < 12; ++i)
-        cell_d[i] = gathered[positions[12 * k + i]] - (p.incremental ? gathered_base[positions[12 * k + i]] : 0.0);
-      const bool ok = p.lifting == AleParameters::Lifting::nonlinear
-                        ? QualityWeightedLifting::evaluate(cells[k], cell_d.data(), s)
-                        : harmonic.evaluate(cells[k], cell_d.data(), s);
+        cell_d[i] = gathered[positions[12 * k + i]] - (p.choice.incremental ? gathered_base[positions[12 * k + i]] : 0.0);
+      const bool ok = evaluate(cells[k], cell_d.data(), s);
       if (!ok)
       {
         // Recorded, not thrown: every rank must reach the collective end of the assembly.
@@ -178,15 +204,51 @@ namespace heart::ale
     return finish_assembly(residual, jacobian, fixed_rows, true, "ale", inverted, "at t = " + std::to_string(time) + " s");
   }
 
+  bool MeshLifting::evaluate(const LiftingCell &cell, const double *cell_d, CellSystem &s) const
+  {
+    switch (p.choice.lifting)
+    {
+      case LiftingChoice::Lifting::nonlinear:
+        return QualityWeightedLifting::evaluate(cell, cell_d, s);
+      case LiftingChoice::Lifting::harmonic:
+        return harmonic.evaluate(cell, cell_d, s);
+      case LiftingChoice::Lifting::linear_elastic:
+        return elastic.evaluate(cell, cell_d, s);
+    }
+    return false;
+  }
+
   void MeshLifting::update(const dealii::PETScWrappers::MPI::Vector &increment)
   {
-    d += increment;
+    // The Krylov solve meets the identity rows of the boundary DoFs only to its (loose)
+    // tolerance: their increment is zeroed so that d_ALE matches the wall exactly.
+    masked = increment;
+    const std::vector<PetscScalar> zeros(fixed_rows.size(), 0.0);
+    check_petsc(VecSetValues(static_cast<const Vec &>(masked), PetscInt(fixed_rows.size()), fixed_rows.data(), zeros.data(), INSERT_VALUES),
+                "VecSetValues");
+    masked.compress(dealii::VectorOperation::insert);
+    d += masked;
     ghosted = d;
     space.gather(ghosted, gathered);
   }
 
+  double MeshLifting::min_det_F() const
+  {
+    double                 smallest = std::numeric_limits<double>::infinity();
+    std::array<double, 12> cell_d;
+    for (unsigned int k = 0; k < reference_cells.size(); ++k)
+    {
+      for (unsigned int i = 0; i < 12; ++i)
+        cell_d[i] = gathered[positions[12 * k + i]];
+      smallest = std::min(smallest, dealii::determinant(reference_cells[k].deformation_gradient(cell_d.data())));
+    }
+    return smallest;
+  }
+
   void MeshLifting::accept_step()
   {
+    previous     = accepted;
+    has_previous = true;
     accepted         = d;
     ghosted_accepted = accepted;
     space.gather(ghosted_accepted, gathered_base);
@@ -268,7 +330,7 @@ namespace heart::ale
   MeshQuality MeshLifting::quality() const
   {
     MeshQuality  m;
-    double       min_det = std::numeric_limits<double>::infinity(), best = min_det, worst = 0, volume = 0;
+    double       min_det = std::numeric_limits<double>::infinity(), best = min_det, worst = 0, volume = 0, cavity = 0;
     unsigned int inverted = 0, worst_cell = 0;
     std::array<double, 12> cell_d;
     for (unsigned int k = 0; k < reference_cells.size(); ++k)
@@ -285,12 +347,14 @@ namespace heart::ale
       worst = std::max(worst, q);
       inverted += !(det > 0);
       volume += det * reference_cells[k].volume;
+      cavity += in_cavity[k] ? det * reference_cells[k].volume : 0.0;
     }
     m.min_det_F     = dealii::Utilities::MPI::min(min_det, space.comm());
     m.best_quality  = dealii::Utilities::MPI::min(best, space.comm());
     m.worst_quality = dealii::Utilities::MPI::max(worst, space.comm());
     m.inverted      = unsigned(dealii::Utilities::MPI::sum(inverted, space.comm()));
     m.volume        = dealii::Utilities::MPI::sum(volume, space.comm());
+    m.cavity_volume = dealii::Utilities::MPI::sum(cavity, space.comm());
     // The rank that holds the worst cell names it.
     const bool mine = !reference_cells.empty() && worst == m.worst_quality;
     std::string place = mine ? position_text(0.25 * (reference[worst_cell][0] + reference[worst_cell][1] +

@@ -21,12 +21,13 @@ namespace heart::ale
     double       min_det_F = 0, best_quality = 0, worst_quality = 0;
     unsigned int inverted  = 0;
     double       volume    = 0; ///< of the lifted domain [m^3]
+    double       cavity_volume = 0; ///< of the lifted ALE/Cavity subdomain (the domain if 0) [m^3]
     std::string  worst_place;   ///< where the worst (or first inverted) cell lies, reference position
   };
 
   /// The block of ale_solver: the displacement d_ALE of the fluid domain (P1, 3 components)
   /// that lifts the wall displacement into the domain, by the reference paper's nonlinear
-  /// lifting or the harmonic one. It holds d_ALE, the Dirichlet data of the moving and fixed
+  /// lifting or a linear one (harmonic, linear elastic). It holds d_ALE, the Dirichlet data of the moving and fixed
   /// boundaries, and assembles its residual and Jacobian into a system it is handed.
   class MeshLifting : public NonlinearBlock
   {
@@ -34,8 +35,8 @@ namespace heart::ale
     MeshLifting(const SimplexSpace &space, const AleParameters &parameters, Timers &timers);
 
     /// Starts the step to t: the wall displacement of t on the moving boundaries, 0 on the
-    /// fixed ones; elsewhere the last step's d_ALE is the first guess. The incremental
-    /// formulation re-poses the problem on the last step's mesh.
+    /// fixed ones; elsewhere the first guess is extrapolated from the last two steps (or the
+    /// last step's d_ALE). The incremental formulation re-poses the problem on the last step's mesh.
     void begin_step(double t);
     double assemble(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian) override;
     void   update(const dealii::PETScWrappers::MPI::Vector &increment) override;
@@ -65,19 +66,30 @@ namespace heart::ale
 
     const std::vector<dealii::types::global_dof_index> &cell_dofs() const { return dofs; }
     const std::vector<dealii::Point<3>>                &owned_nodes() const { return nodes; }
-    bool                                                linear() const { return p.lifting == AleParameters::Lifting::harmonic; }
+    bool                                                linear() const { return p.choice.linear(); }
+    /// A total linear lifting: its matrix is the same at every step.
+    bool constant_operator() const { return p.choice.linear() && !p.choice.incremental; }
 
   private:
     void find_constraints();
+    /// The step's wall displacement on the moving boundaries, 0 on the fixed ones.
+    void set_boundary_values();
+    /// Of the current d_ALE over this rank's cells.
+    double min_det_F() const;
     /// The wall and local vertex lists, once.
     void list_vertices();
+    /// The cell's residual and Jacobian by the chosen lifting; false for an inverted cell.
+    bool evaluate(const LiftingCell &cell, const double *cell_d, CellSystem &s) const;
     /// The cells on which the problem is posed: the reference mesh, or (incremental) the last step's.
     void build_cells();
 
     const SimplexSpace                          &space;
     AleParameters                                p;
     Timers                                      &timers;
-    HarmonicLifting                              harmonic{0, 1};
+    HarmonicLifting                              harmonic{VolumeStiffening()};
+    LinearElasticLifting                         elastic{VolumeStiffening(), 0};
+    bool                                         operator_assembled = false;
+    std::vector<char>                            in_cavity; ///< per cell
     std::vector<dealii::types::global_dof_index> dofs;      ///< 12 per cell
     std::vector<unsigned int>                    positions; ///< the same, within the relevant set
     std::vector<std::array<Tensor<1, 3>, 4>>     reference; ///< each cell's reference vertices
@@ -110,6 +122,9 @@ namespace heart::ale
     dealii::FunctionParser<3>                    wall_function;
     double                                       time = 0;
     dealii::PETScWrappers::MPI::Vector           d, ghosted, accepted, ghosted_accepted;
+    dealii::PETScWrappers::MPI::Vector           previous; ///< d_ALE^(n-1), for the extrapolated guess
+    dealii::PETScWrappers::MPI::Vector           masked;   ///< a Newton increment, 0 on the boundary DoFs
+    bool                                         has_previous = false;
     std::vector<double>                          gathered, gathered_base;
   };
 } // namespace heart::ale

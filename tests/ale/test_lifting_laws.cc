@@ -1,7 +1,9 @@
 // The lifting laws of ale_solver against finite differences of their own residuals, and the
 // properties the models must have: the paper's quality is 1 for a regular cell and invariant
 // under vertex order, rotation and scale; the nonlinear lifting is stress-free under rigid
-// motion and linearises to (2/q) ε at rest; the harmonic lifting annihilates translations.
+// motion and linearises to (2/q) ε at rest; the harmonic lifting annihilates translations; the
+// linear elastic lifting annihilates rigid motion, gives Hooke's stress for a uniform strain and,
+// at ν = 0, is the nonlinear lifting's tangent at rest times q.
 
 #include "lifting_laws.h"
 
@@ -178,7 +180,7 @@ TEST(QualityWeightedLifting, InvertedCellIsReported)
 TEST(HarmonicLifting, SymmetricTranslationFreeAndStiffenedWhereSmall)
 {
   const LiftingCell      cell(skewed()), small(regular(0.5e-3)), large(regular(2e-3));
-  const HarmonicLifting  plain(0, 1e-9), stiffened(1, 1e-9);
+  const HarmonicLifting  plain(VolumeStiffening{0, 1e-9}), stiffened(VolumeStiffening{1, 1e-9});
   std::array<double, 12> d;
   for (unsigned int a = 0; a < 4; ++a)
     for (unsigned int i = 0; i < 3; ++i)
@@ -199,4 +201,52 @@ TEST(HarmonicLifting, SymmetricTranslationFreeAndStiffenedWhereSmall)
   ASSERT_TRUE(stiffened.evaluate(small, d.data(), ks));
   ASSERT_TRUE(stiffened.evaluate(large, d.data(), kl));
   EXPECT_NEAR(kl.K[0] / ks.K[0], 4.0 / 64, 1e-9);
+}
+
+TEST(LinearElasticLifting, RigidMotionFreeHookeUnderUniformStrainAndTheNonlinearTangentAtRest)
+{
+  const auto                 x = skewed();
+  const LiftingCell          cell(x);
+  const double               nu = 0.3, lambda = 2 * nu / (1 - 2 * nu);
+  const LinearElasticLifting law(VolumeStiffening{0, 1}, nu);
+  // A translation plus an infinitesimal rotation d = c + W x (W skew): no stress.
+  const double           w[3] = {0.3, -0.2, 0.5};
+  std::array<double, 12> d;
+  for (unsigned int a = 0; a < 4; ++a)
+  {
+    const double r[3] = {w[1] * x[a][2] - w[2] * x[a][1], w[2] * x[a][0] - w[0] * x[a][2], w[0] * x[a][1] - w[1] * x[a][0]};
+    for (unsigned int i = 0; i < 3; ++i)
+      d[3 * a + i] = 1e-3 * (i + 1) + r[i];
+  }
+  CellSystem s;
+  ASSERT_TRUE(law.evaluate(cell, d.data(), s));
+  for (unsigned int r = 0; r < 12; ++r)
+  {
+    EXPECT_NEAR(s.R[r], 0, 1e-14);
+    for (unsigned int c = 0; c < 12; ++c)
+      EXPECT_NEAR(s.K[12 * r + c], s.K[12 * c + r], 1e-12 * std::abs(s.K[0]));
+  }
+  // d = E x with E symmetric: σ = 2 E + λ tr E I, R_(a,i) = V (σ ∇N_a)_i.
+  const double E[3][3] = {{1e-2, 3e-3, -2e-3}, {3e-3, -4e-3, 5e-3}, {-2e-3, 5e-3, 7e-3}};
+  for (unsigned int a = 0; a < 4; ++a)
+    for (unsigned int i = 0; i < 3; ++i)
+      d[3 * a + i] = E[i][0] * x[a][0] + E[i][1] * x[a][1] + E[i][2] * x[a][2];
+  ASSERT_TRUE(law.evaluate(cell, d.data(), s));
+  const double trace = E[0][0] + E[1][1] + E[2][2];
+  for (unsigned int a = 0; a < 4; ++a)
+    for (unsigned int i = 0; i < 3; ++i)
+    {
+      double expected = 0;
+      for (unsigned int k = 0; k < 3; ++k)
+        expected += (2 * E[i][k] + (i == k ? lambda * trace : 0.0)) * cell.gradients[a][k];
+      EXPECT_NEAR(s.R[3 * a + i], cell.volume * expected, 1e-10 * cell.volume * 1e-2 / 1e-3);
+    }
+  // ν = 0 is the nonlinear lifting's tangent at rest, (2/q) ε, times q.
+  CellSystem elastic, nonlinear;
+  d.fill(0);
+  ASSERT_TRUE(LinearElasticLifting(VolumeStiffening{0, 1}, 0).evaluate(cell, d.data(), elastic));
+  ASSERT_TRUE(QualityWeightedLifting::evaluate(cell, d.data(), nonlinear));
+  const double q = quality(dealii::unit_symmetric_tensor<3>(), cell);
+  for (unsigned int r = 0; r < 144; ++r)
+    EXPECT_NEAR(elastic.K[r], q * nonlinear.K[r], 1e-10 * std::abs(elastic.K[0]));
 }

@@ -1,7 +1,9 @@
 """ale_solver through the launcher on the pipe of configs/ale_pipe_stress.prm at CI size: the
 lifted volume against the analytical volume of the contracted pipe for both liftings, an
 inversion that stops the run with the step and the place while the outputs stay readable, a
-bad formulation refused before the run; and coupled to a stand-in for mechanics_fsi_solver
+bad formulation refused before the run; the left-heart stress test of configs/ale_stress.prm
+(three liftings compared, their volumes against the volume enclosed by the prescribed wall);
+and coupled to a stand-in for mechanics_fsi_solver
 (tests/protocol/fake_wall.cc) that sends d^n on Σ and receives d_ALE, against the same lifting
 run alone, then replayed from the recording."""
 
@@ -75,6 +77,88 @@ class Ale(unittest.TestCase):
             self.assertFalse((tmp / "refused" / "ale.csv").exists())
 
 
+def read_msh(path):
+    """Vertices and the boundary triangles (tag, vertices) of a gmsh 2.2 mesh, each triangle
+    oriented outwards (away from the fourth vertex of its tetrahedron)."""
+    lines = path.read_text().split("\n")
+    i = lines.index("$Nodes")
+    X = {int(l.split()[0]): tuple(map(float, l.split()[1:4])) for l in lines[i + 2:i + 2 + int(lines[i + 1])]}
+    j = lines.index("$Elements")
+    triangles, opposite = [], {}
+    for line in lines[j + 2:j + 2 + int(lines[j + 1])]:
+        a = list(map(int, line.split()))
+        v = a[3 + a[2]:]
+        if a[1] == 2:
+            triangles.append((a[3], v))
+        elif a[1] == 4:
+            for k in range(4):
+                opposite[frozenset(v[:k] + v[k + 1:])] = v[k]
+    oriented = []
+    for tag, (a, b, c) in triangles:
+        u, w, r = ([X[k][q] - X[a][q] for q in range(3)] for k in (b, c, opposite[frozenset((a, b, c))]))
+        n = (u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0])
+        oriented.append((tag, (a, c, b) if sum(n[q] * r[q] for q in range(3)) > 0 else (a, b, c)))
+    return X, oriented
+
+
+def enclosed_volume(triangles, points, origin):
+    """The volume a closed, outward-oriented triangulated surface encloses (divergence theorem)."""
+    volume = 0
+    for _, vertices in triangles:
+        a, b, c = ([points[k][q] - origin[q] for q in range(3)] for k in vertices)
+        volume += (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+                   + a[2] * (b[0] * c[1] - b[1] * c[0])) / 6
+    return volume
+
+
+def systolic_wall(x, y, z, t):
+    """ALE/Boundary displacement of configs/ale_stress.prm."""
+    radial = min(1, max(0, (0.014 - z) / 0.02))
+    return (-0.5 * t * x * radial, -0.5 * t * y * radial,
+            -0.012 * t * min(1, (z + 0.062) / 0.076, max(0, (0.0476 - z) / 0.0296)))
+
+
+class LeftHeartStress(unittest.TestCase):
+    def test_three_liftings_fill_the_volume_the_wall_encloses_and_report_their_table(self):
+        with TemporaryFolder() as tmp:
+            case = tmp / "left_heart"
+            builder = shipped_builder(tmp, "preprocess_left_heart.prm", case, 0.005)
+            path = shipped_scene(tmp, "ale_stress.prm", "stress", case, builder,
+                                 [(r"set Time step\s*=.*", "set Time step = 0.05"),
+                                  (r"set End time\s*=.*", "set End time = 0.8"),
+                                  (r"set Compare liftings\s*=.*", "set Compare liftings = nonlinear, harmonic chi=1, "
+                                                                  "linear elastic\n  set Cavity subdomain = 11"),
+                                  (r"set Compare at ejection fraction\s*=.*", "set Compare at ejection fraction = 0.5")])
+            r = run([PYTHON, LAUNCHER, "run", path], tmp, timeout=600)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            table = list(csv.DictReader(open(tmp / "stress" / "liftings.csv")))
+            self.assertEqual([row["lifting"] for row in table], ["nonlinear", "harmonic chi=1", "linear elastic"])
+            X, triangles = read_msh(case / "fluid.msh")
+            moving = {k for tag, vertices in triangles if tag == 20 for k in vertices}
+            # The LV cavity as the wall bounds it: its Σ, closed by the base plane, which descends rigidly.
+            lv = [f for f in triangles if f[0] == 20 and all(X[k][2] <= 0.014 + 1e-9 for k in f[1])]
+            V0, C0 = enclosed_volume(triangles, X, (0, 0, 0)), enclosed_volume(lv, X, (0, 0, 0.014))
+            for row in table:
+                self.assertEqual(row["survived"], "1", row)
+                self.assertGreater(float(row["worst_quality_at"]), 1)
+                rows = read_rows(tmp / "stress" / row["lifting"].replace(" ", "_").replace("=", "") / "ale.csv")
+                self.assertEqual(len(rows), 16)
+                self.assertAlmostEqual(float(row["largest_ejection_fraction"]), rows[-1]["ejection_fraction"], places=6)
+                for step in rows:
+                    t = step["t"]
+                    P = {k: tuple(x[q] + (systolic_wall(*x, t)[q] if k in moving else 0) for q in range(3))
+                         for k, x in X.items()}
+                    # A P1 mesh's volume is fixed by its boundary, whatever the lifting does inside.
+                    self.assertAlmostEqual(step["volume_change"], enclosed_volume(triangles, P, (0, 0, 0)) / V0 - 1,
+                                           delta=1e-8)
+                    # The cavity's lid (the LV-ring interface) is lifted, not prescribed: close, not equal.
+                    wall_ejection = 1 - enclosed_volume(lv, P, (0, 0, 0.014 - 0.012 * t)) / C0
+                    self.assertAlmostEqual(step["ejection_fraction"], wall_ejection, delta=0.01)
+                self.assertTrue(all(b["ejection_fraction"] > a["ejection_fraction"] for a, b in zip(rows, rows[1:])))
+            # From the extrapolated guess, about two Newton iterations per step.
+            self.assertLessEqual(float(table[0]["newton_per_step"]), 3)
+
+
 CONTRACTION = "-{t}*x*sin(62.83185307*z); -{t}*y*sin(62.83185307*z); 0"
 
 
@@ -83,7 +167,7 @@ def coupled_scene(case, builder, name, source, wall):
             f"subsection Case\n  set Folder = {case}\n  set Preprocessing scene = {builder}\nend\n"
             "subsection Time\n  set Time step = 0.025\n  set End time = 0.25\nend\n"
             "subsection Coupling\n  set Record = true\n  set Replay tolerance = 1e-8\nend\n"
-            "subsection ALE\n  set Lifting = nonlinear\n"
+            "subsection ALE\n  set Lifting = nonlinear\n  set Newton tolerance = 1e-8\n  set Linear tolerance = 1e-8\n"
             f"  set Wall displacement source = {source}\n  set Boundary displacement = {wall}\nend\n"
             + (f"subsection Mechanics\n  set Wall displacement = {CONTRACTION.format(t='t')}\nend\n"
                if source == "mechanics" else ""))
