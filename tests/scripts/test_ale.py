@@ -131,7 +131,8 @@ class LeftHeartStress(unittest.TestCase):
                                   (r"set Compare at ejection fraction\s*=.*", "set Compare at ejection fraction = 0.5")])
             r = run([PYTHON, LAUNCHER, "run", path], tmp, timeout=600)
             self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
-            table = list(csv.DictReader(open(tmp / "stress" / "liftings.csv")))
+            with open(tmp / "stress" / "liftings.csv") as f:
+                table = list(csv.DictReader(f))
             self.assertEqual([row["lifting"] for row in table], ["nonlinear", "harmonic chi=1", "linear elastic"])
             X, triangles = read_msh(case / "fluid.msh")
             moving = {k for tag, vertices in triangles if tag == 20 for k in vertices}
@@ -151,9 +152,10 @@ class LeftHeartStress(unittest.TestCase):
                     # A P1 mesh's volume is fixed by its boundary, whatever the lifting does inside.
                     self.assertAlmostEqual(step["volume_change"], enclosed_volume(triangles, P, (0, 0, 0)) / V0 - 1,
                                            delta=1e-8)
-                    # The cavity's lid (the LV-ring interface) is lifted, not prescribed: close, not equal.
+                    # The cavity's lid (the LV-ring interface) is lifted, not prescribed: it bulges, by
+                    # up to 2.7 % of the ejection fraction (the linear elastic lifting, docs/ale.md).
                     wall_ejection = 1 - enclosed_volume(lv, P, (0, 0, 0.014 - 0.012 * t)) / C0
-                    self.assertAlmostEqual(step["ejection_fraction"], wall_ejection, delta=0.01)
+                    self.assertAlmostEqual(step["ejection_fraction"], wall_ejection, delta=0.03 * wall_ejection)
                 self.assertTrue(all(b["ejection_fraction"] > a["ejection_fraction"] for a, b in zip(rows, rows[1:])))
             # From the extrapolated guess, about two Newton iterations per step.
             self.assertLessEqual(float(table[0]["newton_per_step"]), 3)
