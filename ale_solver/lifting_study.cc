@@ -28,6 +28,7 @@ namespace heart::ale
                           ": " + p.compare[k].label());
       results.push_back(run_one(p.compare[k]));
     }
+    summary.add("ale_vertices", double(mesh.points.size()));
     report(results, summary);
   }
 

@@ -28,6 +28,7 @@ deal_ii_setup_target(heart_system)
 # reader and HDF5, so that every program and the fast unit tests can use it.
 find_library(GMSH_LIBRARY gmsh REQUIRED)
 add_library(heart_mesh STATIC
+  case_valves.cc
   chamber_volume.cc
   signed_distance.cc
   tet_mesh.cc

@@ -18,15 +18,22 @@ add_library(fluid_element STATIC fluid/vms_les_element.cc)
 target_include_directories(fluid_element PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fluid)
 target_compile_features(fluid_element PUBLIC cxx_std_17)
 
+# The RIIS valves' resistive law and opening coefficient: plain C++ too.
+add_library(fluid_valves STATIC fluid/riis_valve.cc fluid/valve_kinematics.cc)
+target_include_directories(fluid_valves PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fluid)
+target_link_libraries(fluid_valves PUBLIC heart_mesh)
+
 add_library(fluid_dynamics STATIC
   fluid/flow_driver.cc
   fluid/fluid_dynamics.cc
   fluid/fluid_linear_solver.cc
   fluid/fluid_parameters.cc
+  fluid/riis_valves.cc
+  fluid/valve_parameters.cc
   fluid/womersley_flow.cc
 )
 target_include_directories(fluid_dynamics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fluid)
-target_link_libraries(fluid_dynamics heart_system fluid_element)
+target_link_libraries(fluid_dynamics heart_system fluid_element fluid_valves)
 deal_ii_setup_target(fluid_dynamics)
 
 add_executable(mechanics_fsi_solver mechanics_fsi_solver.cc ep_link.cc cavity_link.cc)

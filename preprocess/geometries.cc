@@ -176,7 +176,7 @@ namespace heart
     return g;
   }
 
-  Geometry tube(double length, double radius, double wall, double h)
+  Geometry tube(double length, double radius, double wall, double h, double valve_position)
   {
     GmshModel model(wall > 0 ? "elastic_tube" : "pipe");
     model.add(occ::cylinder({0, 0, 0}, {0, 0, length}, radius), tags::fluid_lv, "lumen");
@@ -191,6 +191,13 @@ namespace heart
     // Inlet sections play the venous role (id *_pv), outlets the aortic one (id *_ao).
     g.mesh = model.mesh({{{0, 0, 0}, {0, 0, -1}, r, tags::solid_pv, tags::fluid_pv},
                          {{0, 0, length}, {0, 0, 1}, r, tags::solid_ao, tags::fluid_ao}});
+    if (valve_position > 0)
+    {
+      const double z = valve_position * length;
+      g.valves       = {{"valve", scaled({0, 0, z}, mm), {0, 0, 1}, radius * mm, false}};
+      g.control_volumes = {{"upstream", scaled({0, 0, z - 2 * radius}, mm), 0.6 * radius * mm},
+                           {"downstream", scaled({0, 0, z + 2 * radius}, mm), 0.6 * radius * mm}};
+    }
     return g;
   }
 

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "case_valves.h"
 #include "gmsh_model.h"
 #include "tet_mesh.h"
 
@@ -8,14 +9,6 @@
 
 namespace heart
 {
-  /// A sphere inside a chamber, for the chamber's mean pressure (reference paper figure 7c).
-  struct ControlVolume
-  {
-    std::string name;
-    Point3      centre; ///< m
-    double      radius; ///< m
-  };
-
   /// A valve's place: the orifice disc it closes (centre, unit axis along the forward flow,
   /// radius), all in m.
   struct ValvePlacement
@@ -31,7 +24,7 @@ namespace heart
   struct Geometry
   {
     TetMesh                     mesh;
-    std::vector<ControlVolume>  control_volumes;
+    std::vector<CaseControlVolume> control_volumes;
     std::vector<ValvePlacement> valves;
     /// Long axis of the ventricle (apex to base, unit) and the base-plane centre, if there is one.
     Point3 lv_axis{0, 0, 1}, lv_base_centre{0, 0, 0};
@@ -66,8 +59,10 @@ namespace heart
                const std::vector<BoundarySection> &sections);
 
   /// Straight tube along z of inner radius r and length L, with a wall of thickness `wall`
-  /// (none if 0, for a rigid pipe). Inlet z = 0, outlet z = L. Lengths in mm.
-  Geometry tube(double length, double radius, double wall, double h);
+  /// (none if 0, for a rigid pipe). Inlet z = 0, outlet z = L. Lengths in mm. With
+  /// valve_position in (0, 1), a closed valve "valve" across the lumen at that fraction of the
+  /// length, and control volumes "upstream" and "downstream" two radii either side of it.
+  Geometry tube(double length, double radius, double wall, double h, double valve_position = 0);
 
   /// Schäfer & Turek 1996, case 3D-1Z: channel 2.5 x 0.41 x 0.41 m along x with a circular
   /// cylinder (D = 0.1 m, centre (0.5, 0.2)) spanning z. Inlet x = 0, outlet x = 2.5 m. The edge

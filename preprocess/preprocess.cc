@@ -129,6 +129,9 @@ namespace heart::preprocessing
       prm.declare_entry("Length", "0.05", Double(1e-4, 10), "[m] (docs/benchmarks.md section 4)");
       prm.declare_entry("Radius", "0.005", Double(1e-5, 1), "Lumen radius [m].");
       prm.declare_entry("Wall thickness", "0.001", Double(1e-5, 1), "[m]; the Womersley pipe has none.");
+      prm.declare_entry("Valve position", "0", Double(0, 0.9),
+                        "A RIIS valve across the lumen at this fraction of the length, with control volumes "
+                        "upstream and downstream (docs/valves.md); 0: none.");
       prm.leave_subsection();
       prm.enter_subsection("Fibres");
       prm.declare_entry("Helix angle endo", "60", Double(-90, 90), "[deg] (Bayer 2012)");
@@ -194,6 +197,7 @@ namespace heart::preprocessing
       tube_length = mm * prm.get_double("Length");
       tube_radius = mm * prm.get_double("Radius");
       tube_wall   = mm * prm.get_double("Wall thickness");
+      tube_valve  = prm.get_double("Valve position");
       prm.leave_subsection();
       prm.enter_subsection("Fibres");
       fields.lv_angles = {prm.get_double("Helix angle endo"), prm.get_double("Helix angle epi"),
@@ -236,7 +240,7 @@ namespace heart::preprocessing
 
     std::string             kind, folder, user_solid, user_fluid, tag_array;
     double                  h = 0, h_valves = 0, h_obstacle = 0, open_ratio = 0.8, user_scale = 1, interface_tolerance = 0;
-    double                  tube_length = 0, tube_radius = 0, tube_wall = 0;
+    double                  tube_length = 0, tube_radius = 0, tube_wall = 0, tube_valve = 0;
     LeftHeartDimensions     heart;
     EllipsoidDimensions     ventricle;
     SolidFieldSettings      fields;
@@ -260,9 +264,9 @@ namespace heart::preprocessing
                  {{{0, 0.5, 0.5}, {-1, 0, 0}, 1, tags::clamped, tags::clamped},
                   {{5, 0.5, 0}, {0, 0, -1}, 6, tags::loaded, tags::loaded}});
     if (kind == "elastic tube")
-      return tube(tube_length, tube_radius, tube_wall, hm);
+      return tube(tube_length, tube_radius, tube_wall, hm, tube_valve);
     if (kind == "womersley pipe")
-      return tube(tube_length, tube_radius, 0, hm);
+      return tube(tube_length, tube_radius, 0, hm, tube_valve);
     if (kind == "dfg channel")
       return dfg_channel(hm, mm * (h_obstacle > 0 ? h_obstacle : h / 4));
     // User meshes: solid and fluid read separately, merged into one vertex numbering.
@@ -441,10 +445,11 @@ namespace heart::preprocessing
       manifest << (i ? ", " : "") << "{\"name\": \"" << g.control_volumes[i].name << "\", \"centre\": "
                << json_point(g.control_volumes[i].centre) << ", \"radius\": " << g.control_volumes[i].radius << "}";
     manifest << "],\n  \"valves\": [";
+    write_case_valves(folder, valves);
+    write_control_volumes(folder, g.control_volumes);
     for (std::size_t i = 0; i < valves.size(); ++i)
     {
       const std::string file = "valve_" + valves[i].name + ".vtu";
-      write_valve_vtu(valves[i], folder + "/" + file);
       manifest << (i ? ", " : "") << "{\"name\": \"" << valves[i].name << "\", \"surface\": \"" << file
                << "\", \"open_in_reference\": " << (g.valves[i].open_in_reference ? "true" : "false") << "}";
     }

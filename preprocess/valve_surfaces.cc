@@ -3,7 +3,6 @@
 #include "errors.h"
 
 #include <cmath>
-#include <fstream>
 
 namespace heart
 {
@@ -28,7 +27,7 @@ namespace heart
         p[d] = valve.centre[d] + axial * a[d] + radius * (std::cos(theta) * e1[d] + std::sin(theta) * e2[d]);
       return p;
     };
-    ValveSurface s{valve.name, {}, {}, {}};
+    ValveSurface s{valve.name, {}, {}, {}, valve.open_in_reference};
     for (unsigned int i = 0; i <= n_radial; ++i)
     {
       const double lambda = double(i) / n_radial; // 0 at the rim, 1 at the leaflet tip
@@ -52,33 +51,5 @@ namespace heart
         s.triangles.push_back({a0, b1, b0});
       }
     return s;
-  }
-
-  void write_valve_vtu(const ValveSurface &valve, const std::string &file)
-  {
-    std::ofstream out(file);
-    if (!out)
-      throw RunError("cannot write " + file);
-    out.precision(9);
-    out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\">\n<UnstructuredGrid>\n"
-        << "<Piece NumberOfPoints=\"" << valve.reference.size() << "\" NumberOfCells=\"" << valve.triangles.size()
-        << "\">\n<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-    for (const Point3 &p : valve.reference)
-      out << p[0] << " " << p[1] << " " << p[2] << "\n";
-    out << "</DataArray></Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-    for (const auto &t : valve.triangles)
-      out << t[0] << " " << t[1] << " " << t[2] << "\n";
-    out << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-    for (std::size_t c = 0; c < valve.triangles.size(); ++c)
-      out << 3 * (c + 1) << "\n";
-    out << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-    for (std::size_t c = 0; c < valve.triangles.size(); ++c)
-      out << "5\n";
-    out << "</DataArray>\n</Cells>\n<PointData Vectors=\"displacement\">\n"
-        << "<DataArray type=\"Float64\" Name=\"displacement\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-    for (std::size_t i = 0; i < valve.reference.size(); ++i)
-      out << valve.other[i][0] - valve.reference[i][0] << " " << valve.other[i][1] - valve.reference[i][1] << " "
-          << valve.other[i][2] - valve.reference[i][2] << "\n";
-    out << "</DataArray>\n</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
   }
 } // namespace heart

@@ -2,6 +2,7 @@
 
 #include "errors.h"
 
+#include <functional>
 #include <sstream>
 
 namespace heart::mechanics
@@ -51,6 +52,28 @@ namespace heart::mechanics
     }
     if (p.initial_reference)
       fluid.set_velocity(*exact);
+    if (!p.valves.names.empty())
+    {
+      valves = std::make_unique<RiisValves>(context.comm, p.valves, context.scene.case_folder, context.scene.file,
+                                            context.output_dir);
+      // Bad input before the run: a valve must cross the blood, a control volume lie in it.
+      for (const RiisValve &valve : valves->valves())
+        if (fluid.update_valve_band({valve}) == 0)
+          throw InputError(context.scene.file, "Mechanics/Fluid/Valves/Valves", valve.name(),
+                           "the valve surface does not cross the fluid domain (no cell within its half-thickness)");
+      for (const CaseControlVolume &v : valves->control_volumes())
+        try
+        {
+          fluid.mean_pressure_in(v);
+        }
+        catch (const RunError &)
+        {
+          throw InputError(context.scene.file, "Mechanics/Fluid/Valves/Control volumes", v.name,
+                           "the control volume holds no blood (control_volumes.csv of the case folder)");
+        }
+      context.logger.info("valves: " + std::to_string(fluid.update_valve_band(valves->valves())) +
+                          " fluid cells in their band");
+    }
     context.logger.info("fluid: " + std::to_string(fluid.n_vertices()) + " vertices, " +
                         std::to_string(space.n_dofs()) + " P1-P1 DoFs, " +
                         (p.element.newton ? "Newton" : "semi-implicit") + " BDF1");
@@ -76,6 +99,7 @@ namespace heart::mechanics
     {
       const double t = step * dt;
       fluid.begin_step(t); // d_ALE^{n+1}, u_ALE^{n+1}, p_N(t^{n+1}), Dirichlet data
+      move_valves(t);      // from the control-volume pressures of u^n
       const unsigned int iterations = solve_step(step, t, gmres);
       newton_iterations += iterations;
       write_row(t, iterations); // before u^n moves on: the force's residual needs it
@@ -87,6 +111,30 @@ namespace heart::mechanics
     progress->finish("done");
     if (n > 0)
       summarise(summary, n, newton_iterations, gmres);
+  }
+
+  std::vector<double> FlowDriver::control_volume_pressures() const
+  {
+    std::vector<double> pressures;
+    if (valves)
+      for (const CaseControlVolume &v : valves->control_volumes())
+        pressures.push_back(fluid.mean_pressure_in(v));
+    return pressures;
+  }
+
+  void FlowDriver::move_valves(double t)
+  {
+    if (!valves)
+      return;
+    // The valves follow the fluid domain (reference paper appendix D).
+    std::function<std::vector<Point3>(const std::vector<Point3> &)> follow;
+    if (fluid.moving_mesh())
+      follow = [this](const std::vector<Point3> &X) { return fluid.mesh_displacement_at(X); };
+    const bool moved = valves->advance(t, control_volume_pressures(), follow);
+    for (const std::string &line : valves->take_events())
+      context.logger.info(line);
+    if (moved)
+      fluid.update_valve_band(valves->valves());
   }
 
   unsigned int FlowDriver::solve_step(long step, double t, unsigned long &gmres)
@@ -124,6 +172,13 @@ namespace heart::mechanics
       columns.insert(columns.end(), {{"velocity_error_L2", "m^2.5/s"}, {"velocity_error_max", "m/s"}});
     if (womersley)
       columns.push_back({"Q_exact", "m^3/s"});
+    if (valves)
+    {
+      for (const CaseControlVolume &v : valves->control_volumes())
+        columns.push_back({"p_" + v.name, "Pa"});
+      for (const RiisValve &v : valves->valves())
+        columns.push_back({"c_" + v.name(), ""});
+    }
     columns.insert(columns.end(), {{"divergence_L1", "m^3/s"}, {"volume", "m^3"}, {"newton_iterations", ""}});
     csv = std::make_unique<CsvWriter>(context.output_dir + "/fluid.csv", columns);
   }
@@ -151,6 +206,13 @@ namespace heart::mechanics
     }
     if (womersley)
       row.push_back(womersley->flow_rate(t));
+    if (valves)
+    {
+      for (const double pressure : control_volume_pressures())
+        row.push_back(pressure);
+      for (const double c : valves->openings())
+        row.push_back(c);
+    }
     const auto [divergence, volume] = fluid.divergence_and_volume();
     row.insert(row.end(), {divergence, volume, double(newton)});
     last_row = row;
@@ -161,6 +223,8 @@ namespace heart::mechanics
   void FlowDriver::write_fields(double t, unsigned int index)
   {
     series.add(t, fluid.write(series.directory(), "flow", index, t));
+    if (valves)
+      valves->write(t, index);
   }
 
   void FlowDriver::summarise(Summary &summary, long steps, unsigned long newton, unsigned long gmres) const
@@ -196,6 +260,11 @@ namespace heart::mechanics
     }
     if (womersley)
       summary.add("Q_exact_m3_per_s", last_row[column++]);
+    if (valves)
+    {
+      column += valves->control_volumes().size() + valves->valves().size();
+      summary.add("valve_events", double(valves->n_events()));
+    }
     summary.add("divergence_L1_m3_per_s", last_row[column]);
   }
 } // namespace heart::mechanics

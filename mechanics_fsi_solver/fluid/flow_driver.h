@@ -7,6 +7,7 @@
 #include "fluid_linear_solver.h"
 #include "newton_solver.h"
 #include "program.h"
+#include "riis_valves.h"
 #include "simplex_space.h"
 #include "summary.h"
 #include "womersley_flow.h"
@@ -20,8 +21,8 @@ namespace heart::mechanics
 {
   /// mechanics_fsi_solver with the fluid block alone: it owns the global system, Newton and the
   /// time loop; the block assembles into it. The time loop is the fluid's part of the
-  /// reference paper's step list: move the mesh (d_ALE^{n+1}, u_ALE^{n+1}), take the section
-  /// pressures of t^{n+1}, solve the Navier–Stokes step, record.
+  /// reference paper's step list: move the mesh (d_ALE^{n+1}, u_ALE^{n+1}), move the valves,
+  /// take the section pressures of t^{n+1}, solve the Navier–Stokes step, record.
   class FlowDriver
   {
   public:
@@ -29,6 +30,11 @@ namespace heart::mechanics
     void run(Summary &summary);
 
   private:
+    /// The valves' step (reference paper sec. 3.1, "valves position"): the control volumes'
+    /// pressures of u^n open or close them, their surfaces move, the resistive term follows.
+    void move_valves(double t);
+    /// The control volumes' mean pressures.
+    std::vector<double> control_volume_pressures() const;
     /// One time step's solution; returns the Newton iterations and adds the GMRES ones.
     unsigned int solve_step(long step, double t, unsigned long &gmres);
     void         open_time_series();
@@ -46,6 +52,7 @@ namespace heart::mechanics
     CellMatrix                                  jacobian;
     FluidLinearSolver                           linear;
     NewtonSolver                                newton;
+    std::unique_ptr<RiisValves>                 valves; ///< none without Valves
     std::unique_ptr<CsvWriter>                  csv;
     FieldSeries                                 series;
     std::vector<double>                         last_row;

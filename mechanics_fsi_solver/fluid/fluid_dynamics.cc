@@ -265,6 +265,7 @@ namespace heart::mechanics
     std::vector<dealii::types::global_dof_index> indices(VmsLesElement::n_dofs);
     std::string inverted;
     auto        face = faces.begin();
+    auto        band = band_cells.begin();
     for (unsigned int k = 0; k < cells.size(); ++k)
     {
       const VmsLesElement::Vertices x = vertices(k);
@@ -283,6 +284,20 @@ namespace heart::mechanics
         for (auto &row : *K)
           row.fill(0);
       }
+      // The valves' resistance (R/ε) δ_ε(φ) (u - u_ALE)·v, Galerkin only (not in the fine scales).
+      if (band != band_cells.end() && *band == k)
+      {
+        const auto &M = band_matrices[band - band_cells.begin()];
+        for (unsigned int a = 0; a < 4; ++a)
+          for (unsigned int b = 0; b < 4; ++b)
+            for (unsigned int c = 0; c < 3; ++c)
+            {
+              R[4 * a + c] += M[4 * a + b] * (s.u[4 * b + c] - s.u_ale[4 * b + c]);
+              if (jacobian)
+                (*K)[4 * a + c][4 * b + c] += M[4 * a + b];
+            }
+        ++band;
+      }
       for (; face != faces.end() && face->cell == k; ++face)
       {
         const auto section = section_pressure.find(face->id);
@@ -297,6 +312,67 @@ namespace heart::mechanics
     }
     return finish_assembly(residual, jacobian, dirichlet, constrain, "fluid", inverted,
                            "at t = " + std::to_string(time) + " s");
+  }
+
+  unsigned long FluidDynamics::update_valve_band(const std::vector<RiisValve> &valves)
+  {
+    Timers::Scope scope(timers.section("valve signed distance and band"));
+    band_cells.clear();
+    band_matrices.clear();
+    for (unsigned int k = 0; k < cells.size(); ++k)
+    {
+      std::array<double, 16> M{};
+      bool                   near = false;
+      // A cell near two valves gets both terms.
+      for (const RiisValve &valve : valves)
+        near = valve.add_cell_matrix(vertices(k), M) || near;
+      if (near)
+      {
+        band_cells.push_back(k);
+        band_matrices.push_back(M);
+      }
+    }
+    return dealii::Utilities::MPI::sum((unsigned long)band_cells.size(), space.comm());
+  }
+
+  std::vector<Point3> FluidDynamics::mesh_displacement_at(const std::vector<Point3> &X) const
+  {
+    std::vector<Point3> d(X.size(), Point3{0, 0, 0});
+    if (!p.mesh_motion.empty())
+      for (std::size_t i = 0; i < X.size(); ++i)
+        for (unsigned int c = 0; c < 3; ++c)
+          d[i][c] = motion.value(dealii::Point<3>(X[i][0], X[i][1], X[i][2]), c);
+    return d;
+  }
+
+  double FluidDynamics::mean_pressure_in(const CaseControlVolume &volume) const
+  {
+    double integral = 0, measure = 0;
+    for (unsigned int k = 0; k < cells.size(); ++k)
+    {
+      const VmsLesElement::Vertices x  = vertices(k);
+      const double                  dV = VmsLesElement::volume(x) / 4;
+      for (const auto &lambda : VmsLesElement::quadrature)
+      {
+        double point[3] = {0, 0, 0}, pressure = 0;
+        for (unsigned int v = 0; v < 4; ++v)
+        {
+          for (unsigned int c = 0; c < 3; ++c)
+            point[c] += lambda[v] * x[v][c];
+          pressure += lambda[v] * value(k, 4 * v + 3);
+        }
+        const double r = std::hypot(point[0] - volume.centre[0], point[1] - volume.centre[1], point[2] - volume.centre[2]);
+        if (r < volume.radius)
+          integral += pressure * dV, measure += dV;
+      }
+    }
+    integral = dealii::Utilities::MPI::sum(integral, space.comm());
+    measure  = dealii::Utilities::MPI::sum(measure, space.comm());
+    if (!(measure > 0))
+      throw RunError("fluid: the control volume " + volume.name + " (centre " +
+                     position_text(dealii::Point<3>(volume.centre[0], volume.centre[1], volume.centre[2])) +
+                     ", radius " + std::to_string(volume.radius) + " m) holds no blood");
+    return integral / measure;
   }
 
   void FluidDynamics::update(const dealii::PETScWrappers::MPI::Vector &increment)

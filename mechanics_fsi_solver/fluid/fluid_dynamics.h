@@ -1,8 +1,10 @@
 #pragma once
 
+#include "case_valves.h"
 #include "cell_matrix.h"
 #include "fluid_parameters.h"
 #include "newton_solver.h"
+#include "riis_valve.h"
 #include "simplex_space.h"
 #include "timers.h"
 #include "vms_les_element.h"
@@ -46,6 +48,16 @@ namespace heart::mechanics
     double solution_norm() const override { return u.l2_norm(); }
     /// The last solve's state is the new u^n.
     void accept_step();
+
+    /// The valves' resistive term (RIIS), per cell of their band: rebuilt when a valve or the
+    /// mesh has moved. Returns the number of cells in the band on all ranks.
+    unsigned long update_valve_band(const std::vector<RiisValve> &valves);
+    /// d_ALE(X, t) of the prescribed mesh motion at points X of the reference domain.
+    std::vector<Point3> mesh_displacement_at(const std::vector<Point3> &X) const;
+    bool                moving_mesh() const { return !p.mesh_motion.empty(); }
+    /// The mean pressure in a control volume (its quadrature points in the current
+    /// configuration) [Pa]; a sphere that holds none of them is a RunError naming it.
+    double mean_pressure_in(const CaseControlVolume &volume) const;
 
     /// ∫ (u - u_ALE)·n over the faces with boundary id `id` (outward n) [m^3/s].
     double flow_rate(unsigned int id) const;
@@ -124,5 +136,8 @@ namespace heart::mechanics
     std::unique_ptr<SimplexSpace>      motion_space;
     std::vector<PetscInt>              force_dofs[3]; ///< owned velocity DoFs of the force boundary
     std::vector<LocatedPoint> probes;
+    /// The cells of the valves' band (sorted) and their resistive matrices M_ab.
+    std::vector<unsigned int>           band_cells;
+    std::vector<std::array<double, 16>> band_matrices;
   };
 } // namespace heart::mechanics

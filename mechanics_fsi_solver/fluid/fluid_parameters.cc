@@ -63,6 +63,7 @@ namespace heart::mechanics
                       "Rebuild the block preconditioner when a reused one has gone stale (a solve needs more "
                       "than twice the iterations, plus 5, of the first after the last rebuild), once per time "
                       "step, or at every Newton iteration.");
+    ValveParameters::declare(prm);
     prm.leave_subsection();
   }
 
@@ -129,6 +130,7 @@ namespace heart::mechanics
                 : prm.get("Preconditioner rebuild") == "step"    ? Rebuild::step
                                                                  : Rebuild::stale;
     p.velocity_amg           = prm.get("Velocity preconditioner") == "amg";
+    p.valves                 = ValveParameters::parse(prm, f);
     prm.leave_subsection();
     // Every boundary id may have one condition only.
     std::map<unsigned int, int> uses;

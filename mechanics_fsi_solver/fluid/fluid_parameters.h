@@ -1,5 +1,6 @@
 #pragma once
 
+#include "valve_parameters.h"
 #include "vms_les_element.h"
 
 #include <deal.II/base/parameter_handler.h>
@@ -61,6 +62,8 @@ namespace heart::mechanics
     Rebuild rebuild = Rebuild::stale;
     /// The velocity block's preconditioner: ILU (small steps) or AMG (large steps, steady flow).
     bool velocity_amg = false;
+    /// The RIIS valves and what opens and closes them.
+    ValveParameters valves;
 
     static void            declare(dealii::ParameterHandler &prm);
     static FluidParameters parse(dealii::ParameterHandler &prm, const std::string &file, double time_step);

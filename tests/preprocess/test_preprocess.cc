@@ -119,7 +119,7 @@ TEST_F(LeftHeart, ControlVolumesAndValvesLieInsideTheBlood)
       boundary.triangles.push_back(t);
   const SignedDistance phi(boundary);
   ASSERT_EQ(geometry->control_volumes.size(), 3u);
-  for (const ControlVolume &cv : geometry->control_volumes)
+  for (const CaseControlVolume &cv : geometry->control_volumes)
     EXPECT_LT(phi(cv.centre), -cv.radius) << cv.name << " sphere must lie inside the blood";
   // The valve rims lie on the analytic orifice circle, which the faceted wall cuts by at most
   // the sagitta of its longest edge, h_max² / (8 R).

@@ -1,0 +1,117 @@
+#include "riis_valves.h"
+
+#include "errors.h"
+
+#include <deal.II/base/mpi.h>
+
+#include <algorithm>
+#include <sstream>
+
+namespace heart::mechanics
+{
+  namespace
+  {
+    void write_surface_vtu(const TriangleSurface &s, const std::string &file)
+    {
+      std::ofstream out(file);
+      if (!out)
+        throw RunError("cannot write " + file);
+      out.precision(9);
+      out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\">\n<UnstructuredGrid>\n"
+          << "<Piece NumberOfPoints=\"" << s.vertices.size() << "\" NumberOfCells=\"" << s.triangles.size()
+          << "\">\n<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+      for (const auto &p : s.vertices)
+        out << p[0] << " " << p[1] << " " << p[2] << "\n";
+      out << "</DataArray></Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+      for (const auto &t : s.triangles)
+        out << t[0] << " " << t[1] << " " << t[2] << "\n";
+      out << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+      for (std::size_t k = 0; k < s.triangles.size(); ++k)
+        out << 3 * (k + 1) << "\n";
+      out << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
+      for (std::size_t k = 0; k < s.triangles.size(); ++k)
+        out << "5\n";
+      out << "</DataArray>\n</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+    }
+  } // namespace
+
+  RiisValves::RiisValves(MPI_Comm comm, const ValveParameters &p, const std::string &case_folder,
+                         const std::string &scene_file, const std::string &output_dir)
+    : root(dealii::Utilities::MPI::this_mpi_process(comm) == 0)
+    , volumes(read_control_volumes(case_folder))
+  {
+    const std::vector<CaseValve> available = read_case_valves(case_folder);
+    auto                         volume    = [&](const std::string &name, const std::string &valve) {
+      const auto it = std::find_if(volumes.begin(), volumes.end(), [&](const auto &v) { return v.name == name; });
+      if (it == volumes.end())
+        throw InputError(scene_file, "Mechanics/Fluid/Valves/Control volumes", name,
+                         "the case folder " + case_folder + " has no such control volume (control_volumes.csv), "
+                         "asked for the valve " + valve);
+      return unsigned(it - volumes.begin());
+    };
+    for (const std::string &name : p.names)
+    {
+      const auto it = std::find_if(available.begin(), available.end(), [&](const auto &v) { return v.name == name; });
+      if (it == available.end())
+        throw InputError(scene_file, "Mechanics/Fluid/Valves/Valves", name,
+                         "the case folder " + case_folder + " has no such valve (valves.csv)");
+      surfaces.emplace_back(*it, p.riis);
+      // Every valve starts closed (or as it is held); the first steps' pressure jumps open the
+      // ones the flow asks to be open.
+      const bool open = p.state == ValveParameters::State::open;
+      kinematics.emplace_back(p.kinematics.at(name), open);
+      if (p.state != ValveParameters::State::pressure)
+        kinematics.back().hold(open);
+      upstream_downstream.emplace_back(volume(p.control_volumes.at(name).first, name),
+                                       volume(p.control_volumes.at(name).second, name));
+      c.push_back(open ? 1.0 : 0.0);
+      if (open)
+        surfaces.back().move(1.0, {});
+      series.push_back(std::make_unique<FieldSeries>(comm, output_dir, "valve_" + name));
+    }
+    if (root && !surfaces.empty())
+    {
+      log.open(output_dir + "/valve_events.csv");
+      log << "t [s],valve,event,pressure jump [Pa]\n";
+    }
+  }
+
+  bool RiisValves::advance(double t, const std::vector<double> &pressures,
+                           const std::function<std::vector<Point3>(const std::vector<Point3> &)> &mesh_displacement)
+  {
+    bool moved = false;
+    for (std::size_t k = 0; k < surfaces.size(); ++k)
+    {
+      const auto [up, down] = upstream_downstream[k];
+      const double jump     = pressures[up] - pressures[down];
+      if (const auto event = kinematics[k].update(t, jump))
+      {
+        std::ostringstream line;
+        line << surfaces[k].name() << (event->opens ? " opens" : " closes") << " at t = " << t << " s (p_"
+             << volumes[up].name << " - p_" << volumes[down].name << " = " << jump << " Pa)";
+        pending.push_back(line.str());
+        ++events;
+        if (log)
+          log << t << "," << surfaces[k].name() << "," << (event->opens ? "opens" : "closes") << "," << jump << std::endl;
+      }
+      const double now = kinematics[k].opening(t);
+      if (now == c[k] && !mesh_displacement)
+        continue;
+      c[k] = now;
+      surfaces[k].move(c[k], mesh_displacement ? mesh_displacement(surfaces[k].closed_vertices()) : std::vector<Point3>());
+      moved = true;
+    }
+    return moved;
+  }
+
+  void RiisValves::write(double t, unsigned int index)
+  {
+    for (std::size_t k = 0; k < surfaces.size(); ++k)
+    {
+      const std::string file = "valve_" + surfaces[k].name() + "_" + std::to_string(index) + ".vtu";
+      if (root)
+        write_surface_vtu(surfaces[k].surface(), series[k]->directory() + "/" + file);
+      series[k]->add(t, file);
+    }
+  }
+} // namespace heart::mechanics

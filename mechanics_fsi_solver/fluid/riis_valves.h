@@ -1,0 +1,58 @@
+#pragma once
+
+#include "case_valves.h"
+#include "field_series.h"
+#include "riis_valve.h"
+#include "valve_kinematics.h"
+#include "valve_parameters.h"
+
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace heart::mechanics
+{
+  /// The valves of a flow (reference paper sec. 2.6 and appendix D, step "valves position" of
+  /// its sec. 3.1): each valve's RIIS surface and its opening coefficient, driven by the mean
+  /// pressures of the control volumes upstream and downstream of it. Opening and closing events
+  /// go to the log and to valve_events.csv; the surfaces to ParaView.
+  class RiisValves
+  {
+  public:
+    /// The valves and control volumes of the case folder that the parameters name; a valve or
+    /// control volume the case lacks is an InputError naming the key.
+    RiisValves(MPI_Comm comm, const ValveParameters &parameters, const std::string &case_folder,
+               const std::string &scene_file, const std::string &output_dir);
+
+    const std::vector<CaseControlVolume> &control_volumes() const { return volumes; }
+    const std::vector<RiisValve>         &valves() const { return surfaces; }
+
+    /// Step to t with the control volumes' mean pressures (in the order of control_volumes());
+    /// `mesh_displacement` gives d_ALE at points of the reference domain (empty: a fixed mesh).
+    /// Returns whether a surface moved (the resistive term must then be rebuilt).
+    bool advance(double t, const std::vector<double> &pressures,
+                 const std::function<std::vector<Point3>(const std::vector<Point3> &)> &mesh_displacement);
+    /// The log lines of the events since the last call.
+    std::vector<std::string> take_events() { return std::move(pending); }
+    /// c_k of each valve at the last step.
+    const std::vector<double> &openings() const { return c; }
+    unsigned int               n_events() const { return events; }
+
+    /// The valve surfaces at t, for ParaView (root writes; one .pvd per valve).
+    void write(double t, unsigned int index);
+
+  private:
+    bool                                 root;
+    std::vector<CaseControlVolume>       volumes;
+    std::vector<RiisValve>               surfaces;
+    std::vector<ValveKinematics>         kinematics;
+    std::vector<std::pair<unsigned, unsigned>> upstream_downstream; ///< control-volume indices
+    std::vector<double>                  c;
+    std::vector<std::unique_ptr<FieldSeries>> series;
+    std::ofstream                        log;
+    std::vector<std::string>             pending;
+    unsigned int                         events = 0;
+  };
+} // namespace heart::mechanics

@@ -1,0 +1,36 @@
+#pragma once
+
+#include "riis_valve.h"
+#include "valve_kinematics.h"
+
+#include <deal.II/base/parameter_handler.h>
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace heart::mechanics
+{
+  /// The RIIS valves of the fluid (subsection Mechanics/Fluid/Valves): which valves of the case
+  /// folder are in, their resistance and thickness, their opening and closing durations, the
+  /// control volumes whose pressure jump opens and closes each, or a state they are held in.
+  /// It declares and parses itself; a bad value is an InputError naming the key.
+  struct ValveParameters
+  {
+    std::vector<std::string> names; ///< of the case's valves (valves.csv); empty: none
+    RiisValve::Parameters    riis;
+    std::map<std::string, ValveKinematics::Parameters> kinematics;
+    /// Per valve: the control volumes upstream and downstream (the jump is p_up - p_down).
+    std::map<std::string, std::pair<std::string, std::string>> control_volumes;
+    enum class State
+    {
+      pressure, ///< opened and closed by the pressure jump (the paper)
+      open,     ///< held open
+      closed    ///< held closed
+    };
+    State state = State::pressure;
+
+    static void            declare(dealii::ParameterHandler &prm);
+    static ValveParameters parse(dealii::ParameterHandler &prm, const std::string &file);
+  };
+} // namespace heart::mechanics
