@@ -41,7 +41,7 @@ namespace heart
     std::vector<double> data_array(const std::string &text, const std::string &marker, const std::string &file)
     {
       const std::size_t at = text.find(marker);
-      const std::size_t begin = at == std::string::npos ? at : text.find('>', at);
+      const std::size_t begin = at == std::string::npos ? at : text.find('>', at + marker.size());
       const std::size_t end   = begin == std::string::npos ? begin : text.find("</DataArray>", begin);
       if (end == std::string::npos)
         throw InputError(file + ": no " + marker + " data (a valve surface as preprocess writes it)");
@@ -124,7 +124,7 @@ namespace heart
       if (!in)
         throw InputError(list + ": the valve " + row[0] + "'s surface " + file + " does not exist");
       const std::string   text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-      const auto          x = data_array(text, "<Points>", file), c = data_array(text, "Name=\"connectivity\"", file),
+      const auto          x = data_array(text, "<Points><DataArray", file), c = data_array(text, "Name=\"connectivity\"", file),
                  d = data_array(text, "Name=\"displacement\"", file);
       if (x.size() % 3 || c.size() % 3 || d.size() != x.size() || c.empty())
         throw InputError(file + ": the points, triangles and displacements do not match");

@@ -275,6 +275,8 @@ namespace heart::mechanics
       for (unsigned int v = 0; v < 4; ++v)
         for (unsigned int c = 0; c < 3; ++c)
           s.u_ale[4 * v + c] = mesh_velocity[4 * k + v][c];
+      const bool in_band = band != band_cells.end() && *band == k;
+      s.resistance       = in_band ? band_resistance[band - band_cells.begin()] : 0.0;
       if (!(element.evaluate(x, s, R, jacobian ? K.get() : nullptr) > 0))
       {
         // Recorded, not thrown: every rank must reach the collective end of the assembly.
@@ -285,7 +287,7 @@ namespace heart::mechanics
           row.fill(0);
       }
       // The valves' resistance (R/ε) δ_ε(φ) (u - u_ALE)·v, Galerkin only (not in the fine scales).
-      if (band != band_cells.end() && *band == k)
+      if (in_band)
       {
         const auto &M = band_matrices[band - band_cells.begin()];
         for (unsigned int a = 0; a < 4; ++a)
@@ -319,6 +321,7 @@ namespace heart::mechanics
     Timers::Scope scope(timers.section("valve signed distance and band"));
     band_cells.clear();
     band_matrices.clear();
+    band_resistance.clear();
     for (unsigned int k = 0; k < cells.size(); ++k)
     {
       std::array<double, 16> M{};
@@ -330,6 +333,11 @@ namespace heart::mechanics
       {
         band_cells.push_back(k);
         band_matrices.push_back(M);
+        // Σ_ab M_ab = ∫ σ dx (the N_a sum to 1): the cell's mean σ for the element's fine scales.
+        double integral = 0;
+        for (const double m : M)
+          integral += m;
+        band_resistance.push_back(integral / VmsLesElement::volume(vertices(k)));
       }
     }
     return dealii::Utilities::MPI::sum((unsigned long)band_cells.size(), space.comm());

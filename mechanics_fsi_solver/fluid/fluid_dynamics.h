@@ -139,5 +139,6 @@ namespace heart::mechanics
     /// The cells of the valves' band (sorted) and their resistive matrices M_ab.
     std::vector<unsigned int>           band_cells;
     std::vector<std::array<double, 16>> band_matrices;
+    std::vector<double>                 band_resistance; ///< their mean σ
   };
 } // namespace heart::mechanics

@@ -76,7 +76,7 @@ namespace heart::mechanics
   }
 
   VmsLesElement::Tau VmsLesElement::stabilisation(const std::array<std::array<double, 3>, 3> &G,
-                                                  const std::array<double, 3> &a) const
+                                                  const std::array<double, 3> &a, double resistance) const
   {
     const double nu = p.viscosity / p.density;
     double       aGa = 0, GG = 0, trace = 0;
@@ -90,7 +90,8 @@ namespace heart::mechanics
       }
     }
     Tau t;
-    t.momentum   = 1 / std::sqrt(4 / (p.dt * p.dt) + aGa + p.c_inverse * nu * nu * GG);
+    const double reaction = resistance / p.density;
+    t.momentum   = 1 / std::sqrt(4 / (p.dt * p.dt) + aGa + p.c_inverse * nu * nu * GG + reaction * reaction);
     t.continuity = p.grad_div_scale / (t.momentum * trace);
     return t;
   }
@@ -126,7 +127,7 @@ namespace heart::mechanics
       for (auto &row : *K)
         row.fill(0);
     const Mat3   G   = metric(g);
-    const double rho = p.density, mu = p.viscosity, dt = p.dt, dx = volume / 4;
+    const double rho = p.density, mu = p.viscosity, dt = p.dt, dx = volume / 4, sigma = s.resistance;
     const Vector &W  = p.newton ? s.u : s.w;
 
     // Gradients are constant on the element: ∇u[i][j] = ∂u_i/∂x_j, ∇p; the same of (w, p_w).
@@ -158,10 +159,10 @@ namespace heart::mechanics
       for (unsigned int c = 0; c < 3; ++c)
       {
         advection[c] = dot(grad_u[c], a);
-        r[c]         = rho * (u[c] - un[c]) / dt + rho * advection[c] + grad_p[c];
-        rw[c]        = rho * (w[c] - un[c]) / dt + rho * dot(grad_w[c], a) + grad_pw[c];
+        r[c]         = rho * (u[c] - un[c]) / dt + rho * advection[c] + grad_p[c] + sigma * (u[c] - ua[c]);
+        rw[c]        = rho * (w[c] - un[c]) / dt + rho * dot(grad_w[c], a) + grad_pw[c] + sigma * (w[c] - ua[c]);
       }
-      const Tau t = tau_in ? (*tau_in)[q] : stabilisation(G, a);
+      const Tau t = tau_in ? (*tau_in)[q] : stabilisation(G, a, sigma);
       if (tau_out)
         (*tau_out)[q] = t;
       const double tm = t.momentum, tc = t.continuity, reynolds = tm * tm / rho;
@@ -198,7 +199,7 @@ namespace heart::mechanics
       }
       if (!p.newton)
       {
-        add_semi_implicit_point(N, g, agb, rwgb, t, dx, row);
+        add_semi_implicit_point(N, g, agb, rwgb, t, dx, sigma, row);
         continue;
       }
       for (unsigned int e = 0; e < 4; ++e)
@@ -212,7 +213,7 @@ namespace heart::mechanics
           const double da = d < 3 && p.newton ? N[e] : 0.0; // the one component d of δa
           if (d < 3)
             for (unsigned int c = 0; c < 3; ++c)
-              dr[c] = rho * grad_u[c][d] * da + (c == d ? rho * (N[e] / dt + agb[e]) : 0.0);
+              dr[c] = rho * grad_u[c][d] * da + (c == d ? rho * (N[e] / dt + agb[e]) + sigma * N[e] : 0.0);
           else
             dr = ge;
           // δr_w is δr with Newton and 0 semi-implicitly.
@@ -250,10 +251,11 @@ namespace heart::mechanics
 
   void VmsLesElement::add_semi_implicit_point(const double *N, const std::array<std::array<double, 3>, 4> &g,
                                               const double *agb, const double *rwgb, const Tau &t, double dx,
-                                              Matrix &K) const
+                                              double resistance, Matrix &K) const
   {
     // The Newton terms with δa = δr_w = 0: a velocity column (e, d) has δr = m_e e_d with
-    // m_e = ρ (N_e/Δt + a·∇N_e), a pressure column δr = ∇N_e. The velocity block is then one
+    // m_e = ρ (N_e/Δt + a·∇N_e) + σ N_e (the Galerkin part has no σ: the caller adds it), a
+    // pressure column δr = ∇N_e. The velocity block is then one
     // scalar per node pair on the diagonal of its components, plus grad-div; computing that
     // scalar once instead of per component pair is what makes this path cheap.
     const double rho = p.density, tm = t.momentum, reynolds = tm * tm / rho;
@@ -264,8 +266,8 @@ namespace heart::mechanics
       for (unsigned int e = 0; e < 4; ++e)
       {
         const Vec3  &ge = g[e];
-        const double m  = rho * (N[e] / p.dt + agb[e]);
-        const double diagonal = dx * (stream * m + N[b] * (m - tm * rwgb[e]));
+        const double m  = rho * (N[e] / p.dt + agb[e]), mr = m + resistance * N[e];
+        const double diagonal = dx * (stream * mr + N[b] * (m - tm * rwgb[e]));
         const double graddiv  = dx * rho * t.continuity;
         for (unsigned int c = 0; c < 3; ++c)
         {
@@ -273,7 +275,7 @@ namespace heart::mechanics
           for (unsigned int d = 0; d < 3; ++d)
             K[4 * b + c][4 * e + d] += graddiv * gb[c] * ge[d];
           K[4 * b + c][4 * e + 3] += dx * stream * ge[c];
-          K[4 * b + 3][4 * e + c] += dx * tm / rho * gb[c] * m;
+          K[4 * b + 3][4 * e + c] += dx * tm / rho * gb[c] * mr;
         }
         K[4 * b + 3][4 * e + 3] += dx * tm / rho * dot(gb, ge);
       }

@@ -48,6 +48,10 @@ namespace heart::mechanics
     struct State
     {
       Vector u{}, u_old{}, w{}, u_ale{};
+      /// σ, the cell mean of the valves' resistance (R/ε) δ_ε(φ) [kg/(m^3 s)] (RiisValve). Its
+      /// Galerkin term is the caller's (a finer quadrature than this element's); here it enters
+      /// the strong residual and τ_M, so that the fine scales do not carry flow through a valve.
+      double resistance = 0;
     };
 
     /// Stabilisation parameters of one point, kept by the Jacobian as constants.
@@ -74,9 +78,11 @@ namespace heart::mechanics
                     std::array<Tau, 4> *tau_out = nullptr) const;
 
     /// τ_M and τ_C at a point with advecting velocity a (kinematic form of Bazilevs 2007):
-    /// τ_M = (4/Δt² + a·G a + C_I ν² G:G)^(-1/2), τ_C = γ/(τ_M tr G), with G the element metric
-    /// (see metric()) and γ the Grad-div scale.
-    Tau stabilisation(const std::array<std::array<double, 3>, 3> &G, const std::array<double, 3> &a) const;
+    /// τ_M = (4/Δt² + a·G a + C_I ν² G:G + (σ/ρ)²)^(-1/2), τ_C = γ/(τ_M tr G), with G the element
+    /// metric (see metric()), γ the Grad-div scale and σ the valves' resistance (a reaction
+    /// term's share of τ_M, as in Codina 2002, CMAME 191:4295).
+    Tau stabilisation(const std::array<std::array<double, 3>, 3> &G, const std::array<double, 3> &a,
+                      double resistance = 0) const;
 
     /// The metric G = (∂ξ/∂x)ᵀ(∂ξ/∂x) of the map from the unit simplex, averaged over the four
     /// choices of the simplex's origin vertex so that it does not depend on the vertex order:
@@ -96,7 +102,7 @@ namespace heart::mechanics
     /// The semi-implicit Jacobian's terms at one point (weights dx, τ; a·∇N_b and r_w·∇N_b):
     /// the Newton terms without the derivatives of the advecting state, which it holds fixed.
     void add_semi_implicit_point(const double *N, const std::array<std::array<double, 3>, 4> &g, const double *agb,
-                                 const double *rwgb, const Tau &t, double dx, Matrix &K) const;
+                                 const double *rwgb, const Tau &t, double dx, double resistance, Matrix &K) const;
     /// The Jacobian's terms that do not vary over the element (viscous, pressure, divergence).
     void add_constant_terms(const std::array<std::array<double, 3>, 4> &gradients, double volume, Matrix &K) const;
 

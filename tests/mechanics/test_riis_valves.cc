@@ -132,13 +132,14 @@ namespace
 
 TEST(RiisValve, TheBandQuadratureOfCellsCoarserThanTheValveGivesTheResistanceTimesTheArea)
 {
-  // Cubes of 2 mm, a valve of half-thickness 0.75 mm at z = 0.3 mm, not aligned with the mesh.
+  // Cubes of 2 mm, a valve of half-thickness 0.75 mm at z = 0.3 mm, not aligned with the mesh
+  // (measured: 6e-5 off).
   RiisValve::Parameters p;
   const double          h = 2e-3, side = 8e-3;
   RiisValve             valve(plane(0.1, 0.3e-3), p);
   const auto [total, cells] = band_integral(valve, h, 4, 6, -6e-3);
   const double expected     = p.resistance / p.half_thickness * side * side;
-  EXPECT_NEAR(total / expected, 1, 0.01) << "measured " << total / expected;
+  EXPECT_NEAR(total / expected, 1, 1e-3) << "measured " << total / expected;
   // At most the two layers of cubes the band reaches (|z - z0| < ε), not the other four.
   EXPECT_LE(cells, 2u * 4 * 4 * 6);
   // Moved by its opening displacement out of the block: no cell is touched.

@@ -89,6 +89,40 @@ TEST(VmsLesElement, SemiImplicitJacobianMatchesFiniteDifferences)
     EXPECT_LT(jacobian_error(element, skewed_tetrahedron(), random_state(rng)), 1e-7);
 }
 
+TEST(VmsLesElement, JacobiansWithAValveResistanceMatchFiniteDifferences)
+{
+  // σ of a valve's band (R/ε δ up to 1.8e11 kg/(m^3 s)), and one comparable to ρ/Δt.
+  std::mt19937 rng(21);
+  for (const bool newton : {true, false})
+    for (const double sigma : {1e6, 1e9})
+    {
+      Element::State s = random_state(rng);
+      s.resistance     = sigma;
+      EXPECT_LT(jacobian_error(Element(parameters(newton)), skewed_tetrahedron(), s), 1e-7)
+        << (newton ? "Newton" : "semi-implicit") << ", sigma " << sigma;
+    }
+}
+
+TEST(VmsLesElement, AValveResistanceStopsTheFineScalesCarryingFlow)
+{
+  // At rest under a pressure gradient, the continuity rows hold only the fine scales' flux
+  // (PSPG, τ/ρ ∇N·∇p): a valve's resistance must shrink it by about ρ/(σ Δt).
+  Element::State s{};
+  const auto     x = skewed_tetrahedron();
+  for (unsigned int a = 0; a < 4; ++a)
+    s.u[4 * a + 3] = 1e5 * x[a][2]; // 100 Pa/mm
+  Element::Vector open, closed;
+  Element         element(parameters(false));
+  element.evaluate(x, s, open, nullptr);
+  s.resistance = 1e11;
+  element.evaluate(x, s, closed, nullptr);
+  double flux_open = 0, flux_closed = 0;
+  for (unsigned int a = 0; a < 4; ++a)
+    flux_open += std::abs(open[4 * a + 3]), flux_closed += std::abs(closed[4 * a + 3]);
+  EXPECT_GT(flux_open, 0);
+  EXPECT_LT(flux_closed / flux_open, 1e-4);
+}
+
 TEST(VmsLesElement, LaplacianViscousFormJacobianMatchesFiniteDifferences)
 {
   std::mt19937        rng(12);
