@@ -33,16 +33,14 @@ foreach(suite cli launcher)
   set_tests_properties(${suite} PROPERTIES
     ENVIRONMENT "HEART_BUILD_DIR=${CMAKE_BINARY_DIR};HEART_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 endforeach()
-add_test(NAME fluid
-         COMMAND ${SYSTEM_PYTHON} -m unittest -v test_fluid
-         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/scripts)
-set_tests_properties(fluid PROPERTIES LABELS verification TIMEOUT 1200
-  ENVIRONMENT "HEART_BUILD_DIR=${CMAKE_BINARY_DIR};HEART_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
-add_test(NAME ale
-         COMMAND ${SYSTEM_PYTHON} -m unittest -v test_ale
-         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/scripts)
-set_tests_properties(ale PROPERTIES LABELS verification TIMEOUT 900
-  ENVIRONMENT "HEART_BUILD_DIR=${CMAKE_BINARY_DIR};HEART_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+# The fluid, ale_solver and the valves through the launcher at CI size.
+foreach(suite fluid ale valves)
+  add_test(NAME ${suite}
+           COMMAND ${SYSTEM_PYTHON} -m unittest -v test_${suite}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/scripts)
+  set_tests_properties(${suite} PROPERTIES LABELS verification TIMEOUT 1200
+    ENVIRONMENT "HEART_BUILD_DIR=${CMAKE_BINARY_DIR};HEART_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+endforeach()
 add_test(NAME protocol
          COMMAND ${SYSTEM_PYTHON} -m unittest -v test_protocol
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/protocol)

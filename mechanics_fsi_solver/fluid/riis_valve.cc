@@ -77,7 +77,19 @@ namespace heart::mechanics
     , p(parameters)
     , current(v.closed.vertices)
     , distance(v.closed)
-  {}
+  {
+    bound();
+  }
+
+  void RiisValve::bound()
+  {
+    lower = upper = current.front();
+    for (const Point3 &x : current)
+      for (unsigned int k = 0; k < 3; ++k)
+        lower[k] = std::min(lower[k], x[k]), upper[k] = std::max(upper[k], x[k]);
+    for (unsigned int k = 0; k < 3; ++k)
+      lower[k] -= p.half_thickness, upper[k] += p.half_thickness;
+  }
 
   double RiisValve::delta(double y, double epsilon)
   {
@@ -91,10 +103,15 @@ namespace heart::mechanics
         current[i][k] = valve.closed.vertices[i][k] + c * valve.opening[i][k] +
                         (mesh_displacement.empty() ? 0.0 : mesh_displacement[i][k]);
     distance.move_vertices(current);
+    bound();
   }
 
   bool RiisValve::add_cell_matrix(const Vertices &x, std::array<double, 16> &M) const
   {
+    // Most cells are far from the valve: their box misses the valve's.
+    for (unsigned int k = 0; k < 3; ++k)
+      if (std::max({x[0][k], x[1][k], x[2][k], x[3][k]}) < lower[k] || std::min({x[0][k], x[1][k], x[2][k], x[3][k]}) > upper[k])
+        return false;
     double diameter = 0;
     Point3 centre{};
     for (unsigned int a = 0; a < 4; ++a)
@@ -110,7 +127,7 @@ namespace heart::mechanics
     distance.evaluate({centre}, phi, eps + diameter);
     if (!(std::abs(phi[0]) < eps + diameter))
       return false;
-    const unsigned int level  = unsigned(std::clamp(std::ceil(std::log2(diameter / eps)), 0.0, 3.0));
+    const unsigned int level  = unsigned(std::clamp(std::ceil(std::log2(diameter / (2 * eps))), 0.0, 3.0));
     const auto        &points = rule(level);
     std::vector<Point3> at(points.size());
     for (std::size_t q = 0; q < points.size(); ++q)

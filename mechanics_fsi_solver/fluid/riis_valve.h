@@ -40,8 +40,9 @@ namespace heart::mechanics
 
     /// Adds M_ab = ∫_cell (R/ε) δ_ε(φ) N_a N_b dx for the tetrahedron x to M (4 × 4, row-major);
     /// false (M untouched) for a cell outside the band |φ| < ε. The band is thinner than most
-    /// cells: the integral subdivides the cell until its pieces are no larger than ε (at most
-    /// three times, 512 pieces) and takes the exact φ at 4 points of each.
+    /// cells: the integral subdivides the cell until its pieces are no larger than the band's
+    /// thickness 2ε (at most three times, 512 pieces) and takes the exact φ at 4 points of each
+    /// (5e-5 off the exact integral across a plane, tests/mechanics/test_riis_valves.cc).
     bool add_cell_matrix(const Vertices &x, std::array<double, 16> &M) const;
 
     /// The current surface (for output).
@@ -54,5 +55,8 @@ namespace heart::mechanics
     Parameters          p;
     std::vector<Point3> current;
     SignedDistance      distance;
+    Point3              lower, upper; ///< the current surface's box, widened by ε
+
+    void bound();
   };
 } // namespace heart::mechanics

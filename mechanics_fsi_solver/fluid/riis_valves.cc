@@ -72,7 +72,7 @@ namespace heart::mechanics
     if (root && !surfaces.empty())
     {
       log.open(output_dir + "/valve_events.csv");
-      log << "t [s],valve,event,pressure jump [Pa]\n";
+      log << "t [s],valve,event,pressure_jump [Pa]\n";
     }
   }
 

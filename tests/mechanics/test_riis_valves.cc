@@ -133,7 +133,7 @@ namespace
 TEST(RiisValve, TheBandQuadratureOfCellsCoarserThanTheValveGivesTheResistanceTimesTheArea)
 {
   // Cubes of 2 mm, a valve of half-thickness 0.75 mm at z = 0.3 mm, not aligned with the mesh
-  // (measured: 6e-5 off).
+  // (measured: 5e-5 off).
   RiisValve::Parameters p;
   const double          h = 2e-3, side = 8e-3;
   RiisValve             valve(plane(0.1, 0.3e-3), p);

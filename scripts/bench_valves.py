@@ -1,0 +1,75 @@
+#!/usr/bin/env python3
+"""The valve tube (docs/valves.md): configs/cfd_valve_tube.prm for a few valve resistances R,
+without the valve, and with the valve held open. For each: the switching times, the flow at the
+forward peak of the pressure difference (t = 0.061 s) and at its reversed peak with the valve
+closed (t = 0.161 s), the leakage fraction between them, the closed valve's leak against Darcy's
+law of the resistive band (Q = pi r^2 dp eps / R), the pressure drop between the control volumes
+at the forward peak, and the cost. Writes output/bench/valve_tube.csv."""
+
+import csv
+import json
+import math
+import re
+import tempfile
+from pathlib import Path
+
+from bench_support import ROOT, launch, timer
+
+VARIANTS = {"R 1e4": "set Resistance = 1e4", "R 1e5 (paper)": "", "R 1e6": "set Resistance = 1e6",
+            "held open": "set State = open", "no valve": "set Valves ="}
+
+
+def scene(root, name, extra):
+    text = (ROOT / "configs" / "cfd_valve_tube.prm").read_text()
+    text = re.sub(r"set Name\s*=.*", f"set Name = {name}", text)
+    text = re.sub(r"set Output every\s*=.*", "set Output every = 1000", text)
+    text = re.sub(r"(set Control volumes\s*=.*)", r"\1\n      " + extra, text)
+    path = root / f"{name}.prm"
+    path.write_text(text)
+    return path
+
+
+def at(rows, t):
+    return min(rows, key=lambda r: abs(r["t"] - t))
+
+
+def main():
+    out = ROOT / "output" / "bench"
+    out.mkdir(parents=True, exist_ok=True)
+    results = []
+    with tempfile.TemporaryDirectory() as tmp:
+        root = Path(tmp)
+        for label, extra in VARIANTS.items():
+            name = re.sub(r"\W+", "_", label).strip("_")
+            launch(scene(root, name, extra), root)
+            with open(root / name / "fluid.csv") as f:
+                rows = [{k.split(" ")[0]: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+            events = []
+            if (root / name / "valve_events.csv").exists():
+                with open(root / name / "valve_events.csv") as f:
+                    events = [f"{e['event']} {float(e['t [s]']):.3f}" for e in csv.DictReader(f)]
+            forward, backward = at(rows, 0.061), at(rows, 0.161)
+            resistance = {"R 1e4": 1e4, "R 1e6": 1e6}.get(label, 1e5)
+            jump = backward.get("p_upstream", float("nan")) - backward.get("p_downstream", float("nan"))
+            log = root / name / "logs" / "mechanics_fsi_solver.log"
+            steps = len(rows)
+            row = {"variant": label, "events": "; ".join(events),
+                   "Q_forward_m3_per_s": -forward["Q_12"], "Q_reversed_m3_per_s": -backward["Q_12"],
+                   "leakage_fraction": abs(backward["Q_12"] / forward["Q_12"]),
+                   "darcy_leak_m3_per_s": math.pi * 0.005 ** 2 * abs(jump) * 0.75e-3 / resistance,
+                   "pressure_drop_forward_Pa": forward.get("p_upstream", float("nan")) - forward.get("p_downstream", float("nan")),
+                   "ms_per_step": 1e3 * timer(log, "total") / steps,
+                   "valve_band_ms_per_step": 1e3 * timer(log, "valve signed distance and band") / steps,
+                   "vertices": json.loads((root / name / "summary.json").read_text())["fluid_vertices"]}
+            results.append(row)
+            print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in row.items()), flush=True)
+    path = out / "valve_tube.csv"
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(results[0]))
+        writer.writeheader()
+        writer.writerows(results)
+    print(f"written {path}")
+
+
+if __name__ == "__main__":
+    main()
