@@ -126,7 +126,8 @@ namespace heart::ale
                                                                      {"volume_change", ""},
                                                                      {"ejection_fraction", ""},
                                                                      {"newton_iterations", ""},
-                                                                     {"krylov_iterations", ""}});
+                                                                     {"krylov_iterations", ""},
+                                                                     {"step_seconds", "s"}});
   }
 
   void LiftingDriver::write_row(double t, const NewtonRecord &record, const MeshQuality &q, double seconds)
@@ -147,7 +148,7 @@ namespace heart::ale
     context.logger.info(line.str());
     if (csv)
       csv->write_row({t, q.min_det_F, q.best_quality, q.worst_quality, double(q.inverted),
-                      q.volume / reference_volume - 1, ejection, double(record.iterations()), double(krylov)});
+                      q.volume / reference_volume - 1, ejection, double(record.iterations()), double(krylov), seconds});
   }
 
   void LiftingDriver::write_fields(double t, unsigned int index)

@@ -26,7 +26,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from bench_support import ROOT, launch, timer
+from bench_support import ROOT, launch
 
 MOTIONS = {
     "contraction": "-t*x*sin(62.83185307*z); -t*y*sin(62.83185307*z); 0",
@@ -66,10 +66,8 @@ def analyse(root, name):
     values = [{k.split(" ")[0]: float(v) for k, v in r.items()} for r in rows]
     reached = values[-1]["t"] if values else 0.0
     half = min(values, key=lambda r: abs(r["t"] - 0.5)) if values else None
-    log = root / name / "logs" / "ale_solver.log"
     steps = max(len(values), 1)
-    step_s = (timer(log, "ale assembly (residual + Jacobian)") + timer(log, "ale assembly (residual)") +
-              timer(log, "ale linear solve")) / steps
+    step_s = sum(r["step_seconds"] for r in values) / steps
     return {"reached_amplitude": reached,
             "worst_quality_at_0.5": half["worst_quality"] if half and half["t"] == 0.5 else float("nan"),
             "min_det_F_at_0.5": half["min_det_F"] if half and half["t"] == 0.5 else float("nan"),
