@@ -1,16 +1,10 @@
 #include "fluid_coupling.h"
 
+#include "left_heart_flow.h"
+
 namespace heart::circulation
 {
-  std::vector<coupling::ChannelSpec> FluidCoupling::channels()
-  {
-    // Phases of the staggered step (docs/architecture.md): the flows leave mechanics after the ALE update, the
-    // pressures leave the circulation after its Runge-Kutta step.
-    return {{"Q_PV", "", 1, "mechanics", "circulation", "after ALE update"},
-            {"Q_AV", "", 1, "mechanics", "circulation", "after ALE update"},
-            {"p_in", "", 1, "circulation", "mechanics", "after circulation step"},
-            {"p_out", "", 1, "circulation", "mechanics", "after circulation step"}};
-  }
+  std::vector<coupling::ChannelSpec> FluidCoupling::channels() { return coupling::left_heart_flow_channels(); }
 
   FluidCoupling::FluidCoupling(const RunContext &context)
     : coupling(std::make_unique<coupling::Coupling>(context.coupling_settings()))

@@ -10,15 +10,8 @@
 
 namespace heart::circulation
 {
-  /// The channels between the circulation and a 3D fluid model of the left heart
-  /// (reference paper, sec. 2.8 and step 4 of sec. 3.1). SI on the channels, mmHg and mL
-  /// inside the 0D model:
-  ///   Q_PV  (mechanics -> circulation): pulmonary venous flow Q_VEN^PUL [m^3/s], positive
-  ///         into the left atrium: -integral of (u - u_ALE) . n over the pulmonary-vein
-  ///         sections, n the outward normal (not the 0D pulmonary-valve flow Q_PV);
-  ///   Q_AV  (mechanics -> circulation): flow through the aortic outlet section [m^3/s];
-  ///   p_in  (circulation -> mechanics): p_LA^in at the pulmonary-vein sections [Pa];
-  ///   p_out (circulation -> mechanics): p_AR^SYS + R_upstream Q_AV at the outlet [Pa].
+  /// circulation_solver's end of the coupling with a 3D fluid model of the left heart
+  /// (coupling_lib/left_heart_flow.h): SI on the channels, mmHg and mL inside the 0D model.
   class FluidCoupling
   {
   public:

@@ -9,34 +9,6 @@ namespace heart
 {
   namespace
   {
-    void write_valve_vtu(const ValveSurface &valve, const std::string &file)
-    {
-      std::ofstream out(file);
-      if (!out)
-        throw RunError("cannot write " + file);
-      out.precision(17);
-      out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\">\n<UnstructuredGrid>\n"
-          << "<Piece NumberOfPoints=\"" << valve.reference.size() << "\" NumberOfCells=\"" << valve.triangles.size()
-          << "\">\n<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-      for (const Point3 &p : valve.reference)
-        out << p[0] << " " << p[1] << " " << p[2] << "\n";
-      out << "</DataArray></Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-      for (const auto &t : valve.triangles)
-        out << t[0] << " " << t[1] << " " << t[2] << "\n";
-      out << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-      for (std::size_t c = 0; c < valve.triangles.size(); ++c)
-        out << 3 * (c + 1) << "\n";
-      out << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-      for (std::size_t c = 0; c < valve.triangles.size(); ++c)
-        out << "5\n";
-      out << "</DataArray>\n</Cells>\n<PointData Vectors=\"displacement\">\n"
-          << "<DataArray type=\"Float64\" Name=\"displacement\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-      for (std::size_t i = 0; i < valve.reference.size(); ++i)
-        out << valve.other[i][0] - valve.reference[i][0] << " " << valve.other[i][1] - valve.reference[i][1] << " "
-            << valve.other[i][2] - valve.reference[i][2] << "\n";
-      out << "</DataArray>\n</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
-    }
-
     /// The numbers of the DataArray after `marker` (the format write_valve_vtu writes).
     std::vector<double> data_array(const std::string &text, const std::string &marker, const std::string &file)
     {
@@ -87,6 +59,39 @@ namespace heart
     }
   } // namespace
 
+  void write_surface_vtu(const std::vector<Point3> &vertices, const std::vector<std::array<unsigned int, 3>> &triangles,
+                         const std::vector<Point3> &displacement, const std::string &file)
+  {
+    std::ofstream out(file);
+    if (!out)
+      throw RunError("cannot write " + file);
+    out.precision(17);
+    out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\">\n<UnstructuredGrid>\n"
+        << "<Piece NumberOfPoints=\"" << vertices.size() << "\" NumberOfCells=\"" << triangles.size()
+        << "\">\n<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+    for (const Point3 &p : vertices)
+      out << p[0] << " " << p[1] << " " << p[2] << "\n";
+    out << "</DataArray></Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+    for (const auto &t : triangles)
+      out << t[0] << " " << t[1] << " " << t[2] << "\n";
+    out << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+    for (std::size_t c = 0; c < triangles.size(); ++c)
+      out << 3 * (c + 1) << "\n";
+    out << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
+    for (std::size_t c = 0; c < triangles.size(); ++c)
+      out << "5\n";
+    out << "</DataArray>\n</Cells>\n";
+    if (!displacement.empty())
+    {
+      out << "<PointData Vectors=\"displacement\">\n"
+          << "<DataArray type=\"Float64\" Name=\"displacement\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+      for (const Point3 &d : displacement)
+        out << d[0] << " " << d[1] << " " << d[2] << "\n";
+      out << "</DataArray>\n</PointData>\n";
+    }
+    out << "</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+  }
+
   void write_case_valves(const std::string &folder, const std::vector<ValveSurface> &valves)
   {
     if (valves.empty())
@@ -95,7 +100,11 @@ namespace heart
     list << "name,surface,open_in_reference\n";
     for (const ValveSurface &v : valves)
     {
-      write_valve_vtu(v, folder + "/valve_" + v.name + ".vtu");
+      std::vector<Point3> displacement;
+      for (std::size_t i = 0; i < v.reference.size(); ++i)
+        displacement.push_back({v.other[i][0] - v.reference[i][0], v.other[i][1] - v.reference[i][1],
+                                v.other[i][2] - v.reference[i][2]});
+      write_surface_vtu(v.reference, v.triangles, displacement, folder + "/valve_" + v.name + ".vtu");
       list << v.name << ",valve_" << v.name << ".vtu," << int(v.open_in_reference) << "\n";
     }
   }

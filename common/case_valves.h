@@ -35,6 +35,9 @@ namespace heart
     double      radius;
   };
 
+  /// A triangulated surface as VTU (ASCII), with a displacement as point data if one is given.
+  void write_surface_vtu(const std::vector<Point3> &vertices, const std::vector<std::array<unsigned int, 3>> &triangles,
+                         const std::vector<Point3> &displacement, const std::string &file);
   /// Writes valve_<name>.vtu (the reference configuration, the displacement to the other as
   /// point data) for each valve, and valves.csv, which lists them.
   void write_case_valves(const std::string &folder, const std::vector<ValveSurface> &valves);

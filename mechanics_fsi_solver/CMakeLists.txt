@@ -24,6 +24,7 @@ target_include_directories(fluid_valves PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fluid
 target_link_libraries(fluid_valves PUBLIC heart_mesh)
 
 add_library(fluid_dynamics STATIC
+  fluid/circulation_flow_link.cc
   fluid/flow_driver.cc
   fluid/fluid_dynamics.cc
   fluid/fluid_linear_solver.cc

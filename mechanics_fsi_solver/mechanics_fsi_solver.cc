@@ -274,6 +274,9 @@ namespace heart::mechanics
       fluid_only       = prm.get("Mode") == "fluid";
       if (fluid_only)
         fluid = FluidParameters::parse(prm, f, scene.time_step);
+      if (fluid_only && !fluid.circulation_sections.empty() && !scene.names_participant("circulation"))
+        throw InputError(f, "Mechanics/Fluid/Pressure boundaries", "p_in/p_out",
+                         "the section pressures come from circulation_solver: the scene must name circulation");
       p.density                  = prm.get_double("Density");
       p.robin_normal_damping     = prm.get_double("Robin normal damping");
       p.robin_tangential_damping = prm.get_double("Robin tangential damping");
@@ -573,7 +576,18 @@ namespace heart::mechanics
       Timers::Scope scope(context.timers.section("fluid set-up (mesh, DoFs, matrix pattern)"));
       driver = std::make_unique<FlowDriver>(context, fluid, read_fluid_case(context.scene));
     }
-    driver->run(summary);
+    // The coupling's set-up is collective over the launch.
+    std::unique_ptr<coupling::Coupling>  coupling;
+    std::unique_ptr<CirculationFlowLink> circulation;
+    if (!fluid.circulation_sections.empty())
+    {
+      coupling    = std::make_unique<coupling::Coupling>(context.coupling_settings());
+      circulation = std::make_unique<CirculationFlowLink>(*coupling);
+      coupling->initialize();
+    }
+    driver->run(summary, circulation.get());
+    if (coupling)
+      context.report_replay(coupling->finish());
     if (!context.logger.is_root())
       return;
     summary.add("scene", context.scene.name);

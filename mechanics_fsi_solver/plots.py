@@ -2,7 +2,8 @@
 """PNGs of a mechanics_fsi_solver run: the reference and deformed midlines of the Land et al.
 2015 ellipsoid (problems 2 and 3), when the run wrote midline.csv; the fluid's traces (section
 flow rates and pressures, drag and lift, velocity errors, Newton iterations), when it wrote
-fluid.csv. Usage: plots.py OUTPUT_DIR"""
+fluid.csv, with the valves' opening coefficients and their events (valve_events.csv) when it has
+valves. Usage: plots.py OUTPUT_DIR"""
 
 import csv
 import sys
@@ -27,22 +28,29 @@ def fluid_traces(out):
     t = [r[0] for r in rows]
     panels = [("flow rate [mL/s]", [n for n in column if n.startswith("Q_")], 1e6),
               ("pressure [Pa]", [n for n in column if n.startswith("p_")], 1),
+              ("valve opening", [n for n in column if n.startswith("c_") and n not in ("c_D", "c_L")], 1),
               ("force coefficients", [n for n in ("c_D", "c_L") if n in column], 1),
               ("L2 velocity error", [n for n in ("velocity_error_L2",) if n in column], 1),
               ("largest nodal error [m/s]", [n for n in ("velocity_error_max",) if n in column], 1),
               ("Newton iterations", ["newton_iterations"], 1)]
     panels = [p for p in panels if p[1]]
+    events = []
+    if (Path(out) / "valve_events.csv").exists():
+        events = list(csv.DictReader((Path(out) / "valve_events.csv").open()))
     fig, axes = plt.subplots(len(panels), 1, figsize=(7, 2.2 * len(panels)), sharex=True)
     for ax, (label, names, scale) in zip(axes, panels):
         for name in names:
             ax.plot(t, [scale * r[column[name]] for r in rows], label=name)
+        for e in events:
+            ax.axvline(float(e["t [s]"]), color="grey" if e["event"] == "opens" else "black", lw=0.6,
+                       ls="--" if e["event"] == "opens" else ":")
         ax.set_ylabel(label)
         if "error" in label:
             ax.set_yscale("log")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, ncol=3)
     axes[-1].set_xlabel("t [s]")
-    axes[0].set_title("fluid: sections (outward flow > 0), forces, errors")
+    axes[0].set_title("fluid: sections (outward flow > 0), valves (-- opens, : closes), errors")
     fig.tight_layout()
     fig.savefig(Path(out) / "fluid_traces.png", dpi=110)
 

@@ -52,6 +52,7 @@ namespace heart::mechanics
     }
     if (p.initial_reference)
       fluid.set_velocity(*exact);
+    initial_volume = fluid.divergence_and_volume().second;
     if (!p.valves.names.empty())
     {
       valves = std::make_unique<RiisValves>(context.comm, p.valves, context.scene.case_folder, context.scene.file,
@@ -87,7 +88,7 @@ namespace heart::mechanics
     return ids;
   }
 
-  void FlowDriver::run(Summary &summary)
+  void FlowDriver::run(Summary &summary, CirculationFlowLink *circulation)
   {
     const double dt = context.scene.time_step;
     const long   n  = context.scene.n_steps();
@@ -100,6 +101,8 @@ namespace heart::mechanics
       const double t = step * dt;
       fluid.begin_step(t); // d_ALE^{n+1}, u_ALE^{n+1}, p_N(t^{n+1}), Dirichlet data
       move_valves(t);      // from the control-volume pressures of u^n
+      if (circulation)
+        exchange_with_circulation(step, *circulation);
       const unsigned int iterations = solve_step(step, t, gmres);
       newton_iterations += iterations;
       write_row(t, iterations); // before u^n moves on: the force's residual needs it
@@ -111,6 +114,21 @@ namespace heart::mechanics
     progress->finish("done");
     if (n > 0)
       summarise(summary, n, newton_iterations, gmres);
+  }
+
+  void FlowDriver::exchange_with_circulation(long step, CirculationFlowLink &circulation)
+  {
+    double Q_PV = 0, Q_AV = 0;
+    {
+      Timers::Scope scope(context.timers.section("fluid derived quantities"));
+      for (const auto &[id, inlet] : p.circulation_sections)
+        (inlet ? Q_PV : Q_AV) += inlet ? -fluid.flow_rate(id) : fluid.flow_rate(id);
+    }
+    Timers::Scope scope(context.timers.section("coupling exchange"));
+    circulation.send_flows(step, Q_PV, Q_AV);
+    const auto [p_in, p_out] = circulation.receive_pressures(step);
+    for (const auto &[id, inlet] : p.circulation_sections)
+      fluid.set_section_pressure(id, inlet ? p_in : p_out);
   }
 
   std::vector<double> FlowDriver::control_volume_pressures() const
@@ -179,7 +197,8 @@ namespace heart::mechanics
       for (const RiisValve &v : valves->valves())
         columns.push_back({"c_" + v.name(), ""});
     }
-    columns.insert(columns.end(), {{"divergence_L1", "m^3/s"}, {"volume", "m^3"}, {"newton_iterations", ""}});
+    columns.insert(columns.end(), {{"divergence_L1", "m^3/s"}, {"volume", "m^3"}, {"volume_balance", "m^3"},
+                                   {"newton_iterations", ""}});
     csv = std::make_unique<CsvWriter>(context.output_dir + "/fluid.csv", columns);
   }
 
@@ -214,7 +233,10 @@ namespace heart::mechanics
         row.push_back(c);
     }
     const auto [divergence, volume] = fluid.divergence_and_volume();
-    row.insert(row.end(), {divergence, volume, double(newton)});
+    // The blood's balance: the domain's volume change plus what left through the sections.
+    for (const unsigned int id : sections())
+      outflow_volume += fluid.flow_rate(id) * context.scene.time_step;
+    row.insert(row.end(), {divergence, volume, volume - initial_volume + outflow_volume, double(newton)});
     last_row = row;
     if (csv)
       csv->write_row(row);
@@ -266,5 +288,7 @@ namespace heart::mechanics
       summary.add("valve_events", double(valves->n_events()));
     }
     summary.add("divergence_L1_m3_per_s", last_row[column]);
+    // The blood's balance over the run, relative to the domain's volume.
+    summary.add("volume_balance_relative", last_row[column + 2] / last_row[column + 1]);
   }
 } // namespace heart::mechanics

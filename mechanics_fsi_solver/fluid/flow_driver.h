@@ -1,6 +1,7 @@
 #pragma once
 
 #include "cell_matrix.h"
+#include "circulation_flow_link.h"
 #include "csv_writer.h"
 #include "field_series.h"
 #include "fluid_dynamics.h"
@@ -27,12 +28,16 @@ namespace heart::mechanics
   {
   public:
     FlowDriver(RunContext &context, const FluidParameters &parameters, const TetMesh &mesh);
-    void run(Summary &summary);
+    /// The time loop; with a link, the section flows go to circulation_solver and the section
+    /// pressures come from it at every step.
+    void run(Summary &summary, CirculationFlowLink *circulation = nullptr);
 
   private:
     /// The valves' step (reference paper sec. 3.1, "valves position"): the control volumes'
     /// pressures of u^n open or close them, their surfaces move, the resistive term follows.
     void move_valves(double t);
+    /// Q^{n+1} of u^n - u_ALE^{n+1} out, p^{n+1} of the circulation's step in (paper sec. 3.1).
+    void exchange_with_circulation(long step, CirculationFlowLink &circulation);
     /// The control volumes' mean pressures.
     std::vector<double> control_volume_pressures() const;
     /// One time step's solution; returns the Newton iterations and adds the GMRES ones.
@@ -60,5 +65,7 @@ namespace heart::mechanics
     const WomersleyFlow                        *womersley = nullptr; ///< the same, when it is Womersley's
     double                                      largest_error = 0; ///< over the run, nodal [m/s]
     double                                      largest_l2    = 0; ///< over the run
+    double                                      outflow_volume = 0; ///< ∫ Σ_sections Q dt [m^3]
+    double                                      initial_volume = 0;
   };
 } // namespace heart::mechanics

@@ -58,6 +58,9 @@ namespace heart::mechanics
     }
     for (const auto &[id, expression] : p.pressure_boundaries)
     {
+      section_pressure[id] = 0;
+      if (p.circulation_sections.count(id))
+        continue; // set by the driver from circulation_solver's p_in and p_out
       pressures[id] = std::make_unique<dealii::FunctionParser<1>>(1);
       pressures[id]->initialize("unused_x,t", expression, {}, true); // a function of t alone
     }

@@ -59,6 +59,9 @@ namespace heart::mechanics
     /// configuration) [Pa]; a sphere that holds none of them is a RunError naming it.
     double mean_pressure_in(const CaseControlVolume &volume) const;
 
+    /// p_N of a section whose pressure comes from outside (circulation_solver) [Pa].
+    void set_section_pressure(unsigned int id, double pressure) { section_pressure[id] = pressure; }
+
     /// ∫ (u - u_ALE)·n over the faces with boundary id `id` (outward n) [m^3/s].
     double flow_rate(unsigned int id) const;
     /// Mean pressure over the faces with boundary id `id` [Pa].

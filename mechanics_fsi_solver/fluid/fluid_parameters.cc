@@ -30,7 +30,8 @@ namespace heart::mechanics
                       "u_x; u_y; u_z [m/s] of x, y, z [m] and t [s] on the Velocity boundaries.");
     prm.declare_entry("Pressure boundaries", "", Anything(),
                       "Neumann sections 'id: p_N(t) [Pa]' separated by ';' (sigma n = -p_N n, with backflow "
-                      "stabilisation).");
+                      "stabilisation). p_N = p_in or p_out: from circulation_solver (the scene must name "
+                      "circulation); Q_PV is the flow in through the p_in sections, Q_AV out through p_out.");
     prm.declare_entry("Backflow beta", "1", Double(0, 10),
                       "beta of the backflow stabilisation rho beta/2 |u.n|_- u on the Pressure boundaries "
                       "(the paper: 1; 0 turns it off).");
@@ -92,8 +93,11 @@ namespace heart::mechanics
       if (ids.size() != 1 || p.pressure_boundaries.count(ids[0]))
         throw InputError(f, key + "Pressure boundaries", item, "each entry names one id, and each id once");
       const unsigned int id     = ids[0];
-      p.pressure_boundaries[id] = item.substr(colon + 1);
-      check_function(p.pressure_boundaries[id], 1, false, f, key + "Pressure boundaries");
+      p.pressure_boundaries[id] = dealii::Utilities::trim(item.substr(colon + 1));
+      if (p.pressure_boundaries[id] == "p_in" || p.pressure_boundaries[id] == "p_out")
+        p.circulation_sections[id] = p.pressure_boundaries[id] == "p_in";
+      else
+        check_function(p.pressure_boundaries[id], 1, false, f, key + "Pressure boundaries");
     }
     p.backflow_beta = prm.get_double("Backflow beta");
     p.mesh_motion   = prm.get("Mesh motion");

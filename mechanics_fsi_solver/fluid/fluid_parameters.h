@@ -30,6 +30,9 @@ namespace heart::mechanics
     std::string               velocity_function = "0; 0; 0";
     /// Neumann sections: boundary id -> p_N(t) [Pa] (σn = -p_N n), with backflow stabilisation.
     std::map<unsigned int, std::string> pressure_boundaries;
+    /// The sections whose p_N comes from circulation_solver: id -> true for p_in (the vein
+    /// sections; Q_PV flows in through them), false for p_out (the aortic section, Q_AV).
+    std::map<unsigned int, bool> circulation_sections;
     double                              backflow_beta = 1; ///< β of the reference paper
     /// d_ALE(x, y, z, t) [m], three expressions; empty: a fixed mesh.
     std::string mesh_motion;

@@ -9,32 +9,6 @@
 
 namespace heart::mechanics
 {
-  namespace
-  {
-    void write_surface_vtu(const TriangleSurface &s, const std::string &file)
-    {
-      std::ofstream out(file);
-      if (!out)
-        throw RunError("cannot write " + file);
-      out.precision(9);
-      out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\">\n<UnstructuredGrid>\n"
-          << "<Piece NumberOfPoints=\"" << s.vertices.size() << "\" NumberOfCells=\"" << s.triangles.size()
-          << "\">\n<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-      for (const auto &p : s.vertices)
-        out << p[0] << " " << p[1] << " " << p[2] << "\n";
-      out << "</DataArray></Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-      for (const auto &t : s.triangles)
-        out << t[0] << " " << t[1] << " " << t[2] << "\n";
-      out << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-      for (std::size_t k = 0; k < s.triangles.size(); ++k)
-        out << 3 * (k + 1) << "\n";
-      out << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-      for (std::size_t k = 0; k < s.triangles.size(); ++k)
-        out << "5\n";
-      out << "</DataArray>\n</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
-    }
-  } // namespace
-
   RiisValves::RiisValves(MPI_Comm comm, const ValveParameters &p, const std::string &case_folder,
                          const std::string &scene_file, const std::string &output_dir)
     : root(dealii::Utilities::MPI::this_mpi_process(comm) == 0)
@@ -110,7 +84,10 @@ namespace heart::mechanics
     {
       const std::string file = "valve_" + surfaces[k].name() + "_" + std::to_string(index) + ".vtu";
       if (root)
-        write_surface_vtu(surfaces[k].surface(), series[k]->directory() + "/" + file);
+      {
+        const TriangleSurface surface = surfaces[k].surface();
+        write_surface_vtu(surface.vertices, surface.triangles, {}, series[k]->directory() + "/" + file);
+      }
       series[k]->add(t, file);
     }
   }

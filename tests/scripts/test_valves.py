@@ -1,14 +1,17 @@
 """The RIIS valves through the launcher, on configs/cfd_valve_tube.prm at CI size (a 2 mm mesh):
 the valve opens and closes with the sign of the pressure jump between its control volumes;
 closed, it leaks what Darcy's law of the resistive band predicts and a negligible fraction of
-the open flow; open, it drops the pressure by less than it does closed; and bad valve input is
-refused before the run, naming the key."""
+the open flow; bad valve input is refused before the run, naming the key. And the first steps
+of configs/cfd_left_heart_kinematic.prm (the fluid with both valves coupled to
+circulation_solver), recorded and replayed by each program alone."""
 
 import csv
+import json
 import math
+import subprocess
 import unittest
 
-from support import LAUNCHER, TemporaryFolder, run
+from support import BUILD, LAUNCHER, TemporaryFolder, environment, run
 from test_fluid import PYTHON, shipped_builder, shipped_scene
 
 
@@ -68,6 +71,43 @@ class ValveTube(unittest.TestCase):
                 self.assertNotEqual(r.returncode, 0, name)
                 self.assertIn(key, r.stdout + r.stderr, name)
                 self.assertFalse((tmp / name / "fluid.csv").exists(), name)
+
+
+class LeftHeartKinematic(unittest.TestCase):
+    def test_the_fluid_and_the_circulation_exchange_flows_and_pressures_and_each_replays_alone(self):
+        with TemporaryFolder() as tmp:
+            case = tmp / "left_heart"
+            builder = shipped_builder(tmp, "preprocess_left_heart.prm", case, 0.005)
+            # Into the contraction (it starts at 0.05 s), recorded.
+            path = shipped_scene(tmp, "cfd_left_heart_kinematic.prm", "lhk", case, builder,
+                                 [(r"set Time step\s*=.*", "set Time step = 1e-3"),
+                                  (r"set End time\s*=.*", "set End time = 0.07"),
+                                  (r"(subsection Circulation)", "subsection Coupling\n  set Record = true\n"
+                                                                "  set Replay tolerance = 1e-6\nend\n\n\\1")])
+            r = run([PYTHON, LAUNCHER, "run", path], tmp, timeout=600)
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            flow = rows(tmp / "lhk" / "fluid.csv")
+            self.assertEqual(len(flow), 70)
+            # The LV contracts against closed valves until the AV opens: the pressure jump opens it.
+            events = rows(tmp / "lhk" / "valve_events.csv")
+            self.assertIn(("AV", "opens"), [(e["valve"], e["event"]) for e in events])
+            self.assertGreater(flow[-1]["c_AV"], 0)
+            # The section pressures are the circulation's (p_in a few mmHg, p_out aortic).
+            self.assertTrue(all(500 < f["p_12"] < 5000 and 5000 < f["p_13"] < 20000 for f in flow))
+            # Blood is conserved: the domain's volume change is what left through the sections.
+            s = json.loads((tmp / "lhk" / "summary.json").read_text())
+            # (1.1e-6 here: the P1-P1 divergence, mostly in the pressure spike of the AV's opening.)
+            self.assertLess(abs(s["volume_balance_relative"]), 1e-5)
+            # Bitwise on the same ranks; on another rank count within the Krylov tolerance (1e-7 measured).
+            for program, ranks, channel in (("mechanics_fsi_solver", 2, "Q_AV"), ("mechanics_fsi_solver", 1, "Q_PV"),
+                                            ("circulation_solver", 1, "p_out")):
+                command = ["mpirun", "--oversubscribe", "--bind-to", "none", "-np", str(ranks),
+                           str(BUILD / "bin" / program), str(path), "--replay", str(tmp / "lhk" / "recording")]
+                done = subprocess.run(command, env=environment(tmp), capture_output=True, text=True, timeout=600)
+                self.assertEqual(done.returncode, 0, done.stdout[-3000:] + done.stderr[-3000:])
+                self.assertRegex(done.stdout + done.stderr, rf"replay: channel '{channel}' over 70 records: largest difference")
+                if ranks == 2 or program == "circulation_solver":
+                    self.assertRegex(done.stdout + done.stderr, rf"channel '{channel}' over 70 records: largest difference 0\.00e\+00")
 
 
 if __name__ == "__main__":

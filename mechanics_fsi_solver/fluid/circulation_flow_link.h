@@ -1,0 +1,26 @@
+#pragma once
+
+#include "coupling.h"
+
+#include <utility>
+
+namespace heart::mechanics
+{
+  /// The fluid's end of the coupling with circulation_solver (coupling_lib/left_heart_flow.h;
+  /// reference paper sec. 2.8 and steps 2-4 of its sec. 3.1): in step n+1 it sends the section
+  /// flows Q_PV^{n+1} and Q_AV^{n+1} of u^n - u_ALE^{n+1}, and receives the section pressures
+  /// p_in^{n+1} and p_out^{n+1} of the circulation's step. It declares its channels on the
+  /// program's coupling, which the caller initializes and finishes.
+  class CirculationFlowLink
+  {
+  public:
+    explicit CirculationFlowLink(coupling::Coupling &link);
+    /// [m^3/s]: into the atrium through the vein sections, out through the aortic section.
+    void send_flows(long step, double Q_PV, double Q_AV);
+    /// p_in and p_out [Pa].
+    std::pair<double, double> receive_pressures(long step);
+
+  private:
+    coupling::Coupling &link;
+  };
+} // namespace heart::mechanics
