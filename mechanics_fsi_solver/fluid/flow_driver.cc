@@ -54,30 +54,33 @@ namespace heart::mechanics
       fluid.set_velocity(*exact);
     initial_volume = fluid.divergence_and_volume().second;
     if (!p.valves.names.empty())
-    {
-      valves = std::make_unique<RiisValves>(context.comm, p.valves, context.scene.case_folder, context.scene.file,
-                                            context.output_dir);
-      // Bad input before the run: a valve must cross the blood, a control volume lie in it.
-      for (const RiisValve &valve : valves->valves())
-        if (fluid.update_valve_band({valve}) == 0)
-          throw InputError(context.scene.file, "Mechanics/Fluid/Valves/Valves", valve.name(),
-                           "the valve surface does not cross the fluid domain (no cell within its half-thickness)");
-      for (const CaseControlVolume &v : valves->control_volumes())
-        try
-        {
-          fluid.mean_pressure_in(v);
-        }
-        catch (const RunError &)
-        {
-          throw InputError(context.scene.file, "Mechanics/Fluid/Valves/Control volumes", v.name,
-                           "the control volume holds no blood (control_volumes.csv of the case folder)");
-        }
-      context.logger.info("valves: " + std::to_string(fluid.update_valve_band(valves->valves())) +
-                          " fluid cells in their band");
-    }
+      open_valves();
     context.logger.info("fluid: " + std::to_string(fluid.n_vertices()) + " vertices, " +
                         std::to_string(space.n_dofs()) + " P1-P1 DoFs, " +
                         (p.element.newton ? "Newton" : "semi-implicit") + " BDF1");
+  }
+
+  void FlowDriver::open_valves()
+  {
+    valves = std::make_unique<RiisValves>(context.comm, p.valves, context.scene.case_folder, context.scene.file,
+                                          context.output_dir);
+    // Bad input before the run: a valve must cross the blood, a control volume lie in it.
+    for (const RiisValve &valve : valves->valves())
+      if (fluid.update_valve_band({valve}) == 0)
+        throw InputError(context.scene.file, "Mechanics/Fluid/Valves/Valves", valve.name(),
+                         "the valve surface does not cross the fluid domain (no cell within its half-thickness)");
+    for (const CaseControlVolume &v : valves->control_volumes())
+      try
+      {
+        fluid.mean_pressure_in(v);
+      }
+      catch (const RunError &)
+      {
+        throw InputError(context.scene.file, "Mechanics/Fluid/Valves/Control volumes", v.name,
+                         "the control volume holds no blood (control_volumes.csv of the case folder)");
+      }
+    context.logger.info("valves: " + std::to_string(fluid.update_valve_band(valves->valves())) +
+                        " fluid cells in their band");
   }
 
   std::vector<unsigned int> FlowDriver::sections() const

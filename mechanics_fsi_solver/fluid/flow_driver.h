@@ -33,6 +33,9 @@ namespace heart::mechanics
     void run(Summary &summary, CirculationFlowLink *circulation = nullptr);
 
   private:
+    /// The case's valves and control volumes; a valve that crosses no blood or a control volume
+    /// that holds none is an InputError.
+    void open_valves();
     /// The valves' step (reference paper sec. 3.1, "valves position"): the control volumes'
     /// pressures of u^n open or close them, their surfaces move, the resistive term follows.
     void move_valves(double t);

@@ -96,14 +96,34 @@ namespace heart::mechanics
     return std::abs(y) < epsilon ? (1 + std::cos(M_PI * y / epsilon)) / (2 * epsilon) : 0.0;
   }
 
+  namespace
+  {
+    Point3 placed(const CaseValve &v, std::size_t i, double c, const std::vector<Point3> &mesh_displacement)
+    {
+      Point3 x;
+      for (unsigned int k = 0; k < 3; ++k)
+        x[k] = v.closed.vertices[i][k] + c * v.opening[i][k] + (mesh_displacement.empty() ? 0.0 : mesh_displacement[i][k]);
+      return x;
+    }
+  } // namespace
+
   void RiisValve::move(double c, const std::vector<Point3> &mesh_displacement)
   {
     for (std::size_t i = 0; i < current.size(); ++i)
-      for (unsigned int k = 0; k < 3; ++k)
-        current[i][k] = valve.closed.vertices[i][k] + c * valve.opening[i][k] +
-                        (mesh_displacement.empty() ? 0.0 : mesh_displacement[i][k]);
+      current[i] = placed(valve, i, c, mesh_displacement);
     distance.move_vertices(current);
     bound();
+  }
+
+  double RiisValve::distance_to(double c, const std::vector<Point3> &mesh_displacement) const
+  {
+    double largest = 0;
+    for (std::size_t i = 0; i < current.size(); ++i)
+    {
+      const Point3 x = placed(valve, i, c, mesh_displacement);
+      largest        = std::max(largest, std::hypot(x[0] - current[i][0], x[1] - current[i][1], x[2] - current[i][2]));
+    }
+    return largest;
   }
 
   bool RiisValve::add_cell_matrix(const Vertices &x, std::array<double, 16> &M) const

@@ -35,6 +35,9 @@ namespace heart::mechanics
 
     /// Γ = Γ^closed + c d_k + mesh displacement (per valve vertex; empty: none).
     void move(double c, const std::vector<Point3> &mesh_displacement);
+    /// How far [m] the surface of (c, mesh displacement) lies from the current one: its largest
+    /// vertex distance.
+    double distance_to(double c, const std::vector<Point3> &mesh_displacement) const;
     /// The closed configuration's vertices (where the mesh displacement is taken).
     const std::vector<Point3> &closed_vertices() const { return valve.closed.vertices; }
 

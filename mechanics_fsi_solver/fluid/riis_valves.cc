@@ -13,6 +13,7 @@ namespace heart::mechanics
                          const std::string &scene_file, const std::string &output_dir)
     : root(dealii::Utilities::MPI::this_mpi_process(comm) == 0)
     , volumes(read_control_volumes(case_folder))
+    , band_tolerance(p.band_tolerance)
   {
     const std::vector<CaseValve> available = read_case_valves(case_folder);
     auto                         volume    = [&](const std::string &name, const std::string &valve) {
@@ -71,8 +72,13 @@ namespace heart::mechanics
       const double now = kinematics[k].opening(t);
       if (now == c[k] && !mesh_displacement)
         continue;
+      const std::vector<Point3> d = mesh_displacement ? mesh_displacement(surfaces[k].closed_vertices()) : std::vector<Point3>();
+      // A surface that moved less than the band tolerance keeps its band (its φ is then off by
+      // at most that distance); a change of c always moves it.
+      if (now == c[k] && surfaces[k].distance_to(now, d) <= band_tolerance * surfaces[k].parameters().half_thickness)
+        continue;
       c[k] = now;
-      surfaces[k].move(c[k], mesh_displacement ? mesh_displacement(surfaces[k].closed_vertices()) : std::vector<Point3>());
+      surfaces[k].move(c[k], d);
       moved = true;
     }
     return moved;

@@ -46,6 +46,7 @@ namespace heart::mechanics
   private:
     bool                                 root;
     std::vector<CaseControlVolume>       volumes;
+    double                               band_tolerance; ///< of ε (ValveParameters)
     std::vector<RiisValve>               surfaces;
     std::vector<ValveKinematics>         kinematics;
     std::vector<std::pair<unsigned, unsigned>> upstream_downstream; ///< control-volume indices

@@ -66,6 +66,9 @@ namespace heart::mechanics
     prm.declare_entry("State", "pressure", Selection("pressure|open|closed"),
                       "pressure: opened and closed by the pressure jumps (the paper). open or closed: held so "
                       "(the leakage and pressure-drop measurements).");
+    prm.declare_entry("Band tolerance", "0.1", Double(0, 1),
+                      "On a moving mesh a valve follows d_ALE; it keeps its band (and its signed distance) until "
+                      "it has moved this fraction of its half-thickness. 0: rebuilt at every step.");
     prm.leave_subsection();
   }
 
@@ -95,6 +98,7 @@ namespace heart::mechanics
       p.control_volumes[name] = {dealii::Utilities::trim(it->second.substr(0, gt)),
                                  dealii::Utilities::trim(it->second.substr(gt + 1))};
     }
+    p.band_tolerance = prm.get_double("Band tolerance");
     p.state = prm.get("State") == "open" ? State::open : prm.get("State") == "closed" ? State::closed : State::pressure;
     prm.leave_subsection();
     return p;

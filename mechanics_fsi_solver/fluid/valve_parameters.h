@@ -29,6 +29,8 @@ namespace heart::mechanics
       closed    ///< held closed
     };
     State state = State::pressure;
+    /// A valve that only follows the mesh keeps its band until it has moved this fraction of ε.
+    double band_tolerance = 0.1;
 
     static void            declare(dealii::ParameterHandler &prm);
     static ValveParameters parse(dealii::ParameterHandler &prm, const std::string &file);

@@ -146,6 +146,9 @@ TEST(RiisValve, TheBandQuadratureOfCellsCoarserThanTheValveGivesTheResistanceTim
   CaseValve away     = plane(0.1, 0.3e-3);
   away.opening.assign(4, Point3{0, 0, 0.05});
   RiisValve moved(away, p);
+  EXPECT_NEAR(moved.distance_to(1, {}), 0.05, 1e-15) << "the opening moves every vertex by 5 cm";
+  EXPECT_NEAR(moved.distance_to(0, {Point3{0, 0, 1e-3}, Point3{0, 0, 0}, Point3{0, 0, 0}, Point3{0, 0, 0}}), 1e-3, 1e-15);
   moved.move(1, {});
+  EXPECT_EQ(moved.distance_to(1, {}), 0);
   EXPECT_EQ(band_integral(moved, h, 4, 6, -6e-3).second, 0u);
 }
