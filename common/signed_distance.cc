@@ -438,4 +438,26 @@ namespace heart
         phi[i]        = hit.slot == no_slot ? cutoff : signed_distance(points[i], hit);
       }
   }
+
+  void SignedDistance::closest_points(const std::vector<Point> &points, std::vector<ClosestPoint> &out,
+                                      const double cutoff) const
+  {
+    if (!(cutoff > 0))
+      throw std::invalid_argument("SignedDistance::closest_points: cutoff must be positive, not " + std::to_string(cutoff));
+    out.assign(points.size(), ClosestPoint());
+    for (std::size_t i = 0; i < points.size(); ++i)
+      {
+        const Hit hit = nearest(points[i], cutoff * cutoff);
+        if (hit.slot == no_slot)
+          continue;
+        const unsigned int t = slot_triangle[hit.slot];
+        const Point       &a = vertices[triangles[t][0]], &b = vertices[triangles[t][1]], &c = vertices[triangles[t][2]];
+        // The closest point lies on the triangle: its coordinates from the 2 x 2 normal equations.
+        const Point  e0 = b - a, e1 = c - a, r = hit.closest.point - a;
+        const double d00 = dot(e0, e0), d01 = dot(e0, e1), d11 = dot(e1, e1), d20 = dot(r, e0), d21 = dot(r, e1);
+        const double det = d00 * d11 - d01 * d01;
+        const double w1 = (d11 * d20 - d01 * d21) / det, w2 = (d00 * d21 - d01 * d20) / det;
+        out[i]           = {int(t), {1 - w1 - w2, w1, w2}};
+      }
+  }
 } // namespace heart

@@ -59,6 +59,16 @@ namespace heart
                   std::vector<double>      &phi,
                   double                    cutoff = std::numeric_limits<double>::infinity()) const;
 
+    /// Where the closest point of the surface lies: its triangle (an index into the surface's
+    /// triangles; -1 for a point at least `cutoff` away) and its barycentric coordinates in it
+    /// (the valve velocity of the RIIS method interpolates there).
+    struct ClosestPoint
+    {
+      int                   triangle = -1;
+      std::array<double, 3> weights{};
+    };
+    void closest_points(const std::vector<Point> &points, std::vector<ClosestPoint> &out, double cutoff) const;
+
   private:
     struct Box
     {

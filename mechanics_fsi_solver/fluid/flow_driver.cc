@@ -155,7 +155,7 @@ namespace heart::mechanics
     for (const std::string &line : valves->take_events())
       context.logger.info(line);
     if (moved)
-      fluid.update_valve_band(valves->valves());
+      fluid.update_valve_band(valves->valves(), p.valves.valve_velocity ? valves->opening_rates() : std::vector<double>());
   }
 
   unsigned int FlowDriver::solve_step(long step, double t, unsigned long &gmres)

@@ -280,6 +280,15 @@ namespace heart::mechanics
           s.u_ale[4 * v + c] = mesh_velocity[4 * k + v][c];
       const bool in_band = band != band_cells.end() && *band == k;
       s.resistance       = in_band ? band_resistance[band - band_cells.begin()] : 0.0;
+      s.resistive_forcing = {0, 0, 0};
+      if (in_band)
+      {
+        const auto  &F = band_forcing[band - band_cells.begin()];
+        const double V = VmsLesElement::volume(x);
+        for (unsigned int a = 0; a < 4; ++a)
+          for (unsigned int c = 0; c < 3; ++c)
+            s.resistive_forcing[c] += F[3 * a + c] / V;
+      }
       if (!(element.evaluate(x, s, R, jacobian ? K.get() : nullptr) > 0))
       {
         // Recorded, not thrown: every rank must reach the collective end of the assembly.
@@ -293,11 +302,12 @@ namespace heart::mechanics
       if (in_band)
       {
         const auto &M = band_matrices[band - band_cells.begin()];
+        const auto &F = band_forcing[band - band_cells.begin()];
         for (unsigned int a = 0; a < 4; ++a)
           for (unsigned int b = 0; b < 4; ++b)
             for (unsigned int c = 0; c < 3; ++c)
             {
-              R[4 * a + c] += M[4 * a + b] * (s.u[4 * b + c] - s.u_ale[4 * b + c]);
+              R[4 * a + c] += M[4 * a + b] * (s.u[4 * b + c] - s.u_ale[4 * b + c]) - (b == 0 ? F[3 * a + c] : 0.0);
               if (jacobian)
                 (*K)[4 * a + c][4 * b + c] += M[4 * a + b];
             }
@@ -319,23 +329,26 @@ namespace heart::mechanics
                            "at t = " + std::to_string(time) + " s");
   }
 
-  unsigned long FluidDynamics::update_valve_band(const std::vector<RiisValve> &valves)
+  unsigned long FluidDynamics::update_valve_band(const std::vector<RiisValve> &valves, const std::vector<double> &rates)
   {
     Timers::Scope scope(timers.section("valve signed distance and band"));
     band_cells.clear();
     band_matrices.clear();
     band_resistance.clear();
+    band_forcing.clear();
     for (unsigned int k = 0; k < cells.size(); ++k)
     {
       std::array<double, 16> M{};
+      std::array<double, 12> F{};
       bool                   near = false;
       // A cell near two valves gets both terms.
-      for (const RiisValve &valve : valves)
-        near = valve.add_cell_matrix(vertices(k), M) || near;
+      for (std::size_t v = 0; v < valves.size(); ++v)
+        near = valves[v].add_cell_matrix(vertices(k), M, rates.empty() ? 0.0 : rates[v], &F) || near;
       if (near)
       {
         band_cells.push_back(k);
         band_matrices.push_back(M);
+        band_forcing.push_back(F);
         // Σ_ab M_ab = ∫ σ dx (the N_a sum to 1): the cell's mean σ for the element's fine scales.
         double integral = 0;
         for (const double m : M)

@@ -51,7 +51,8 @@ namespace heart::mechanics
 
     /// The valves' resistive term (RIIS), per cell of their band: rebuilt when a valve or the
     /// mesh has moved. Returns the number of cells in the band on all ranks.
-    unsigned long update_valve_band(const std::vector<RiisValve> &valves);
+    /// With opening rates (one per valve; empty: none), the valves' velocity u_Γ too.
+    unsigned long update_valve_band(const std::vector<RiisValve> &valves, const std::vector<double> &rates = {});
     /// d_ALE(X, t) of the prescribed mesh motion at points X of the reference domain.
     std::vector<Point3> mesh_displacement_at(const std::vector<Point3> &X) const;
     bool                moving_mesh() const { return !p.mesh_motion.empty(); }
@@ -143,5 +144,6 @@ namespace heart::mechanics
     std::vector<unsigned int>           band_cells;
     std::vector<std::array<double, 16>> band_matrices;
     std::vector<double>                 band_resistance; ///< their mean σ
+    std::vector<std::array<double, 12>> band_forcing;    ///< ∫ σ N_a u_Γ (valve velocity)
   };
 } // namespace heart::mechanics

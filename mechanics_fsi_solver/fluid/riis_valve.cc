@@ -126,7 +126,8 @@ namespace heart::mechanics
     return largest;
   }
 
-  bool RiisValve::add_cell_matrix(const Vertices &x, std::array<double, 16> &M) const
+  bool RiisValve::add_cell_matrix(const Vertices &x, std::array<double, 16> &M, double opening_rate,
+                                  std::array<double, 12> *F) const
   {
     // Most cells are far from the valve: their box misses the valve's.
     for (unsigned int k = 0; k < 3; ++k)
@@ -155,7 +156,11 @@ namespace heart::mechanics
         at[q][k] = points[q][0] * x[0][k] + points[q][1] * x[1][k] + points[q][2] * x[2][k] + points[q][3] * x[3][k];
     distance.evaluate(at, phi, eps);
     const double weight  = cell_volume(x) / double(points.size()) * p.resistance / eps;
-    bool         touched = false;
+    const bool   moving  = F && opening_rate != 0;
+    std::vector<SignedDistance::ClosestPoint> closest;
+    if (moving)
+      distance.closest_points(at, closest, eps);
+    bool touched = false;
     for (std::size_t q = 0; q < points.size(); ++q)
     {
       const double s = weight * delta(phi[q], eps);
@@ -165,6 +170,18 @@ namespace heart::mechanics
       for (unsigned int a = 0; a < 4; ++a)
         for (unsigned int b = 0; b < 4; ++b)
           M[4 * a + b] += s * points[q][a] * points[q][b];
+      if (!moving || closest[q].triangle < 0)
+        continue;
+      // u_Γ = ċ d_k, interpolated on the closest triangle.
+      const auto &t = valve.closed.triangles[unsigned(closest[q].triangle)];
+      for (unsigned int i = 0; i < 3; ++i)
+      {
+        double velocity = 0;
+        for (unsigned int j = 0; j < 3; ++j)
+          velocity += closest[q].weights[j] * valve.opening[t[j]][i];
+        for (unsigned int a = 0; a < 4; ++a)
+          (*F)[3 * a + i] += s * points[q][a] * opening_rate * velocity;
+      }
     }
     return touched;
   }

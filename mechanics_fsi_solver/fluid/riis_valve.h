@@ -46,7 +46,12 @@ namespace heart::mechanics
     /// cells: the integral subdivides the cell until its pieces are no larger than the band's
     /// thickness 2ε (at most three times, 512 pieces) and takes the exact φ at 4 points of each
     /// (5e-5 off the exact integral across a plane, tests/mechanics/test_riis_valves.cc).
-    bool add_cell_matrix(const Vertices &x, std::array<double, 16> &M) const;
+    ///
+    /// With an opening rate ċ and `F`, also adds F_(a,i) = ∫_cell (R/ε) δ_ε(φ) N_a u_Γ,i with the
+    /// valve's velocity u_Γ = ċ d_k at the closest point of the surface (relative to the domain;
+    /// the paper neglects it).
+    bool add_cell_matrix(const Vertices &x, std::array<double, 16> &M, double opening_rate = 0,
+                         std::array<double, 12> *F = nullptr) const;
 
     /// The current surface (for output).
     TriangleSurface surface() const;

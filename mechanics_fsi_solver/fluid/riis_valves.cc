@@ -40,6 +40,7 @@ namespace heart::mechanics
       upstream_downstream.emplace_back(volume(p.control_volumes.at(name).first, name),
                                        volume(p.control_volumes.at(name).second, name));
       c.push_back(open ? 1.0 : 0.0);
+      rates.push_back(0);
       if (open)
         surfaces.back().move(1.0, {});
       series.push_back(std::make_unique<FieldSeries>(comm, output_dir, "valve_" + name));
@@ -69,7 +70,11 @@ namespace heart::mechanics
         if (log)
           log << t << "," << surfaces[k].name() << "," << (event->opens ? "opens" : "closes") << "," << jump << std::endl;
       }
-      const double now = kinematics[k].opening(t);
+      const double now  = kinematics[k].opening(t);
+      const double rate = (now - c[k]) / (t - last_t);
+      // A valve that stops leaves its velocity behind: its band is rebuilt once more.
+      moved    = moved || (rates[k] != 0 && rate == 0);
+      rates[k] = rate;
       if (now == c[k] && !mesh_displacement)
         continue;
       const std::vector<Point3> d = mesh_displacement ? mesh_displacement(surfaces[k].closed_vertices()) : std::vector<Point3>();
@@ -81,6 +86,7 @@ namespace heart::mechanics
       surfaces[k].move(c[k], d);
       moved = true;
     }
+    last_t = t;
     return moved;
   }
 

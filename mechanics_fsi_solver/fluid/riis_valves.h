@@ -36,8 +36,9 @@ namespace heart::mechanics
                  const std::function<std::vector<Point3>(const std::vector<Point3> &)> &mesh_displacement);
     /// The log lines of the events since the last call.
     std::vector<std::string> take_events() { return std::move(pending); }
-    /// c_k of each valve at the last step.
+    /// c_k of each valve at the last step, and its rate over that step [1/s].
     const std::vector<double> &openings() const { return c; }
+    const std::vector<double> &opening_rates() const { return rates; }
     unsigned int               n_events() const { return events; }
 
     /// The valve surfaces at t, for ParaView (root writes; one .pvd per valve).
@@ -50,7 +51,8 @@ namespace heart::mechanics
     std::vector<RiisValve>               surfaces;
     std::vector<ValveKinematics>         kinematics;
     std::vector<std::pair<unsigned, unsigned>> upstream_downstream; ///< control-volume indices
-    std::vector<double>                  c;
+    std::vector<double>                  c, rates;
+    double                               last_t = 0;
     std::vector<std::unique_ptr<FieldSeries>> series;
     std::ofstream                        log;
     std::vector<std::string>             pending;

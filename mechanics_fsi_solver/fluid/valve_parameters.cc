@@ -69,6 +69,9 @@ namespace heart::mechanics
     prm.declare_entry("Band tolerance", "0.1", Double(0, 1),
                       "On a moving mesh a valve follows d_ALE; it keeps its band (and its signed distance) until "
                       "it has moved this fraction of its half-thickness. 0: rebuilt at every step.");
+    prm.declare_entry("Valve velocity", "false", Bool(),
+                      "Include the valve velocity u_Gamma = (dc/dt) d_k (relative to the moving domain) in the "
+                      "resistive term; the reference paper neglects it (its appendix D).");
     prm.leave_subsection();
   }
 
@@ -99,6 +102,7 @@ namespace heart::mechanics
                                  dealii::Utilities::trim(it->second.substr(gt + 1))};
     }
     p.band_tolerance = prm.get_double("Band tolerance");
+    p.valve_velocity = prm.get_bool("Valve velocity");
     p.state = prm.get("State") == "open" ? State::open : prm.get("State") == "closed" ? State::closed : State::pressure;
     prm.leave_subsection();
     return p;

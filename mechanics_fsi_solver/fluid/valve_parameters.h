@@ -31,6 +31,8 @@ namespace heart::mechanics
     State state = State::pressure;
     /// A valve that only follows the mesh keeps its band until it has moved this fraction of ε.
     double band_tolerance = 0.1;
+    /// The valve velocity u_Γ = ċ d_k in the resistive term (the paper neglects it).
+    bool valve_velocity = false;
 
     static void            declare(dealii::ParameterHandler &prm);
     static ValveParameters parse(dealii::ParameterHandler &prm, const std::string &file);

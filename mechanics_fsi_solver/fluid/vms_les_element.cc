@@ -159,8 +159,9 @@ namespace heart::mechanics
       for (unsigned int c = 0; c < 3; ++c)
       {
         advection[c] = dot(grad_u[c], a);
-        r[c]         = rho * (u[c] - un[c]) / dt + rho * advection[c] + grad_p[c] + sigma * (u[c] - ua[c]);
-        rw[c]        = rho * (w[c] - un[c]) / dt + rho * dot(grad_w[c], a) + grad_pw[c] + sigma * (w[c] - ua[c]);
+        r[c]  = rho * (u[c] - un[c]) / dt + rho * advection[c] + grad_p[c] + sigma * (u[c] - ua[c]) - s.resistive_forcing[c];
+        rw[c] = rho * (w[c] - un[c]) / dt + rho * dot(grad_w[c], a) + grad_pw[c] + sigma * (w[c] - ua[c]) -
+                s.resistive_forcing[c];
       }
       const Tau t = tau_in ? (*tau_in)[q] : stabilisation(G, a, sigma);
       if (tau_out)

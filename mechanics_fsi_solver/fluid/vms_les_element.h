@@ -52,6 +52,9 @@ namespace heart::mechanics
       /// Galerkin term is the caller's (a finer quadrature than this element's); here it enters
       /// the strong residual and τ_M, so that the fine scales do not carry flow through a valve.
       double resistance = 0;
+      /// The cell mean of σ u_Γ, the valves' velocity weighted by their resistance [Pa/m]
+      /// (zero unless Mechanics/Fluid/Valves/Valve velocity is on).
+      std::array<double, 3> resistive_forcing{};
     };
 
     /// Stabilisation parameters of one point, kept by the Jacobian as constants.

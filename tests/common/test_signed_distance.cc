@@ -513,6 +513,46 @@ TEST(SignedDistance, OpenValveMatchesBruteForce)
   EXPECT_GT(signs_compared, 2900u);
 }
 
+TEST(SignedDistance, ClosestPointsRebuildTheClosestPointAtTheDistance)
+{
+  // On a curved open valve: the weights are barycentric (sum 1, each in [0, 1]), and the point
+  // they rebuild on their triangle lies |phi| from the query point.
+  const TriangleSurface s = valve(25, 100, 1, 0.4, 0.1);
+  const SignedDistance  phi(s);
+  std::mt19937          rng(11);
+  std::uniform_real_distribution<double> u(-1.2, 1.2);
+  std::vector<Point> points;
+  for (int i = 0; i < 300; ++i)
+    points.push_back({u(rng), u(rng), 0.5 * u(rng)});
+  std::vector<SignedDistance::ClosestPoint> closest;
+  phi.closest_points(points, closest, 0.3);
+  unsigned int near = 0;
+  for (std::size_t i = 0; i < points.size(); ++i)
+  {
+    const double d = std::abs(phi(points[i]));
+    if (d >= 0.3)
+    {
+      EXPECT_EQ(closest[i].triangle, -1);
+      continue;
+    }
+    ++near;
+    ASSERT_GE(closest[i].triangle, 0);
+    const auto &t = s.triangles[unsigned(closest[i].triangle)];
+    const auto &w = closest[i].weights;
+    EXPECT_NEAR(w[0] + w[1] + w[2], 1, 1e-12);
+    Point c{0, 0, 0};
+    for (unsigned int j = 0; j < 3; ++j)
+    {
+      EXPECT_GT(w[j], -1e-9);
+      EXPECT_LT(w[j], 1 + 1e-9);
+      for (unsigned int k = 0; k < 3; ++k)
+        c[k] += w[j] * s.vertices[t[j]][k];
+    }
+    EXPECT_NEAR(std::hypot(points[i][0] - c[0], points[i][1] - c[1], points[i][2] - c[2]), d, 1e-12);
+  }
+  EXPECT_GT(near, 30u);
+}
+
 TEST(SignedDistance, CutoffAgreesWithTheFullEvaluationWithinTheCutoff)
 {
   const SignedDistance     phi(valve(25, 100, 1, 0.4, 0.1));

@@ -95,7 +95,9 @@ namespace
 
   /// ∫ over the tetrahedra of a block of n × n × m cubes of size h (6 Kuhn tetrahedra each) of
   /// the resistive weight, Σ_ab M_ab = ∫ (R/ε) δ_ε(φ) dx (the N_a sum to 1); and the cells touched.
-  std::pair<double, unsigned int> band_integral(const RiisValve &valve, double h, int n, int m, double z_low)
+  /// With an opening rate, `forcing` gets Σ_a F_a = ∫ (R/ε) δ_ε(φ) u_Γ dx.
+  std::pair<double, unsigned int> band_integral(const RiisValve &valve, double h, int n, int m, double z_low,
+                                                double opening_rate = 0, std::array<double, 3> *forcing = nullptr)
   {
     const int perm[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
     double       total = 0;
@@ -115,9 +117,13 @@ namespace
               x[s + 1] = corner;
             }
             std::array<double, 16> M{};
-            if (valve.add_cell_matrix(x, M))
+            std::array<double, 12> F{};
+            if (valve.add_cell_matrix(x, M, opening_rate, &F))
             {
               ++cells;
+              for (unsigned int a = 0; forcing && a < 4; ++a)
+                for (unsigned int c = 0; c < 3; ++c)
+                  (*forcing)[c] += F[3 * a + c];
               for (unsigned int a = 0; a < 4; ++a)
                 for (unsigned int b = 0; b < 4; ++b)
                 {
@@ -151,4 +157,19 @@ TEST(RiisValve, TheBandQuadratureOfCellsCoarserThanTheValveGivesTheResistanceTim
   moved.move(1, {});
   EXPECT_EQ(moved.distance_to(1, {}), 0);
   EXPECT_EQ(band_integral(moved, h, 4, 6, -6e-3).second, 0u);
+}
+
+TEST(RiisValve, TheValveVelocityTermIsTheResistanceTimesTheAreaTimesTheVelocity)
+{
+  // The whole plane opens along z by 2 mm: at ċ = 50 /s, u_Γ = (0, 0, 0.1) m/s everywhere.
+  RiisValve::Parameters p;
+  CaseValve             lifting = plane(0.1, 0.3e-3);
+  lifting.opening.assign(4, Point3{0, 0, 2e-3});
+  RiisValve             valve(lifting, p);
+  std::array<double, 3> forcing{};
+  const auto [total, cells] = band_integral(valve, 2e-3, 4, 6, -6e-3, 50, &forcing);
+  EXPECT_GT(cells, 0u);
+  EXPECT_NEAR(forcing[2] / (0.1 * total), 1, 1e-12) << "u_Γ is uniform: F = u_Γ Σ M";
+  EXPECT_EQ(forcing[0], 0);
+  EXPECT_EQ(forcing[1], 0);
 }
