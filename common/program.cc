@@ -15,6 +15,13 @@ namespace heart
 {
   namespace
   {
+    /// Where the time went up to a failure: this rank's own timers (a failure on one rank
+    /// must not wait for the others' reductions).
+    void failed_timers(Logger &logger, const Timers &timers)
+    {
+      logger.block("this rank's timers up to the failure:" + timers.table(MPI_COMM_SELF));
+    }
+
     const Participant &describe(const Program &program)
     {
       for (const auto &p : known_participants())
@@ -170,6 +177,7 @@ namespace heart
         {
           if (rank == 0 || !e.on_every_rank)
             logger.error(e.what());
+          failed_timers(logger, timers);
           coupling::fail_job(e.code, me.executable, e.what());
           return e.code;
         }
@@ -182,6 +190,7 @@ namespace heart
       catch (const std::exception &e)
         {
           logger.error(e.what());
+          failed_timers(logger, timers);
           coupling::fail_job(coupling::exit_run_failure, me.executable, e.what());
           return coupling::exit_run_failure;
         }
