@@ -235,14 +235,17 @@ namespace heart::ale
   double MeshLifting::min_det_F() const
   {
     double                 smallest = std::numeric_limits<double>::infinity();
-    std::array<double, 12> cell_d;
     for (unsigned int k = 0; k < reference_cells.size(); ++k)
-    {
-      for (unsigned int i = 0; i < 12; ++i)
-        cell_d[i] = gathered[positions[12 * k + i]];
-      smallest = std::min(smallest, dealii::determinant(reference_cells[k].deformation_gradient(cell_d.data())));
-    }
+      smallest = std::min(smallest, dealii::determinant(deformation_gradient(k)));
     return smallest;
+  }
+
+  Tensor<2, 3> MeshLifting::deformation_gradient(unsigned int k) const
+  {
+    std::array<double, 12> cell_d;
+    for (unsigned int i = 0; i < 12; ++i)
+      cell_d[i] = gathered[positions[12 * k + i]];
+    return reference_cells[k].deformation_gradient(cell_d.data());
   }
 
   void MeshLifting::accept_step()
@@ -332,12 +335,9 @@ namespace heart::ale
     MeshQuality  m;
     double       min_det = std::numeric_limits<double>::infinity(), best = min_det, worst = 0, volume = 0, cavity = 0;
     unsigned int inverted = 0, worst_cell = 0;
-    std::array<double, 12> cell_d;
     for (unsigned int k = 0; k < reference_cells.size(); ++k)
     {
-      for (unsigned int i = 0; i < 12; ++i)
-        cell_d[i] = gathered[positions[12 * k + i]];
-      const Tensor<2, 3> F   = reference_cells[k].deformation_gradient(cell_d.data());
+      const Tensor<2, 3> F   = deformation_gradient(k);
       const double       det = dealii::determinant(F);
       const double       q   = heart::ale::quality(F, reference_cells[k]);
       min_det                = std::min(min_det, det);

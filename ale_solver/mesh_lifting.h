@@ -76,6 +76,8 @@ namespace heart::ale
     void set_boundary_values();
     /// Of the current d_ALE over this rank's cells.
     double min_det_F() const;
+    /// F = I + ∇d_ALE of cell k (current d_ALE, reference cell).
+    Tensor<2, 3> deformation_gradient(unsigned int k) const;
     /// The wall and local vertex lists, once.
     void list_vertices();
     /// The cell's residual and Jacobian by the chosen lifting; false for an inverted cell.

@@ -124,8 +124,12 @@ namespace heart::mechanics
     double Q_PV = 0, Q_AV = 0;
     {
       Timers::Scope scope(context.timers.section("fluid derived quantities"));
+      // Q_PV flows in through the vein sections, Q_AV out through the aortic one.
       for (const auto &[id, inlet] : p.circulation_sections)
-        (inlet ? Q_PV : Q_AV) += inlet ? -fluid.flow_rate(id) : fluid.flow_rate(id);
+        if (inlet)
+          Q_PV -= fluid.flow_rate(id);
+        else
+          Q_AV += fluid.flow_rate(id);
     }
     Timers::Scope scope(context.timers.section("coupling exchange"));
     circulation.send_flows(step, Q_PV, Q_AV);

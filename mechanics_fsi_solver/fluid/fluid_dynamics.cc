@@ -268,7 +268,7 @@ namespace heart::mechanics
     std::vector<dealii::types::global_dof_index> indices(VmsLesElement::n_dofs);
     std::string inverted;
     auto        face = faces.begin();
-    auto        band = band_cells.begin();
+    auto        in_band = band.begin();
     for (unsigned int k = 0; k < cells.size(); ++k)
     {
       const VmsLesElement::Vertices x = vertices(k);
@@ -278,17 +278,9 @@ namespace heart::mechanics
       for (unsigned int v = 0; v < 4; ++v)
         for (unsigned int c = 0; c < 3; ++c)
           s.u_ale[4 * v + c] = mesh_velocity[4 * k + v][c];
-      const bool in_band = band != band_cells.end() && *band == k;
-      s.resistance       = in_band ? band_resistance[band - band_cells.begin()] : 0.0;
-      s.resistive_forcing = {0, 0, 0};
-      if (in_band)
-      {
-        const auto  &F = band_forcing[band - band_cells.begin()];
-        const double V = VmsLesElement::volume(x);
-        for (unsigned int a = 0; a < 4; ++a)
-          for (unsigned int c = 0; c < 3; ++c)
-            s.resistive_forcing[c] += F[3 * a + c] / V;
-      }
+      const BandCell *valve = in_band != band.end() && in_band->cell == k ? &*in_band : nullptr;
+      s.resistance          = valve ? valve->resistance : 0.0;
+      s.resistive_forcing   = valve ? valve->forcing : std::array<double, 3>{};
       if (!(element.evaluate(x, s, R, jacobian ? K.get() : nullptr) > 0))
       {
         // Recorded, not thrown: every rank must reach the collective end of the assembly.
@@ -299,19 +291,20 @@ namespace heart::mechanics
           row.fill(0);
       }
       // The valves' resistance (R/ε) δ_ε(φ) (u - u_ALE)·v, Galerkin only (not in the fine scales).
-      if (in_band)
+      if (valve)
       {
-        const auto &M = band_matrices[band - band_cells.begin()];
-        const auto &F = band_forcing[band - band_cells.begin()];
         for (unsigned int a = 0; a < 4; ++a)
-          for (unsigned int b = 0; b < 4; ++b)
-            for (unsigned int c = 0; c < 3; ++c)
+          for (unsigned int c = 0; c < 3; ++c)
+          {
+            R[4 * a + c] -= valve->F[3 * a + c];
+            for (unsigned int b = 0; b < 4; ++b)
             {
-              R[4 * a + c] += M[4 * a + b] * (s.u[4 * b + c] - s.u_ale[4 * b + c]) - (b == 0 ? F[3 * a + c] : 0.0);
+              R[4 * a + c] += valve->M[4 * a + b] * (s.u[4 * b + c] - s.u_ale[4 * b + c]);
               if (jacobian)
-                (*K)[4 * a + c][4 * b + c] += M[4 * a + b];
+                (*K)[4 * a + c][4 * b + c] += valve->M[4 * a + b];
             }
-        ++band;
+          }
+        ++in_band;
       }
       for (; face != faces.end() && face->cell == k; ++face)
       {
@@ -332,31 +325,27 @@ namespace heart::mechanics
   unsigned long FluidDynamics::update_valve_band(const std::vector<RiisValve> &valves, const std::vector<double> &rates)
   {
     Timers::Scope scope(timers.section("valve signed distance and band"));
-    band_cells.clear();
-    band_matrices.clear();
-    band_resistance.clear();
-    band_forcing.clear();
+    band.clear();
     for (unsigned int k = 0; k < cells.size(); ++k)
     {
-      std::array<double, 16> M{};
-      std::array<double, 12> F{};
-      bool                   near = false;
+      BandCell                      b{k, {}, {}, 0, {}};
+      const VmsLesElement::Vertices x    = vertices(k);
+      bool                          near = false;
       // A cell near two valves gets both terms.
       for (std::size_t v = 0; v < valves.size(); ++v)
-        near = valves[v].add_cell_matrix(vertices(k), M, rates.empty() ? 0.0 : rates[v], &F) || near;
-      if (near)
-      {
-        band_cells.push_back(k);
-        band_matrices.push_back(M);
-        band_forcing.push_back(F);
-        // Σ_ab M_ab = ∫ σ dx (the N_a sum to 1): the cell's mean σ for the element's fine scales.
-        double integral = 0;
-        for (const double m : M)
-          integral += m;
-        band_resistance.push_back(integral / VmsLesElement::volume(vertices(k)));
-      }
+        near = valves[v].add_cell_matrix(x, b.M, rates.empty() ? 0.0 : rates[v], &b.F) || near;
+      if (!near)
+        continue;
+      // Σ_ab M_ab = ∫ σ dx and Σ_a F_a = ∫ σ u_Γ dx (the N_a sum to 1): the cell means.
+      const double V = VmsLesElement::volume(x);
+      for (const double m : b.M)
+        b.resistance += m / V;
+      for (unsigned int a = 0; a < 4; ++a)
+        for (unsigned int c = 0; c < 3; ++c)
+          b.forcing[c] += b.F[3 * a + c] / V;
+      band.push_back(b);
     }
-    return dealii::Utilities::MPI::sum((unsigned long)band_cells.size(), space.comm());
+    return dealii::Utilities::MPI::sum((unsigned long)band.size(), space.comm());
   }
 
   std::vector<Point3> FluidDynamics::mesh_displacement_at(const std::vector<Point3> &X) const

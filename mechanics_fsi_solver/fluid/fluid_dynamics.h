@@ -140,10 +140,16 @@ namespace heart::mechanics
     std::unique_ptr<SimplexSpace>      motion_space;
     std::vector<PetscInt>              force_dofs[3]; ///< owned velocity DoFs of the force boundary
     std::vector<LocatedPoint> probes;
-    /// The cells of the valves' band (sorted) and their resistive matrices M_ab.
-    std::vector<unsigned int>           band_cells;
-    std::vector<std::array<double, 16>> band_matrices;
-    std::vector<double>                 band_resistance; ///< their mean σ
-    std::vector<std::array<double, 12>> band_forcing;    ///< ∫ σ N_a u_Γ (valve velocity)
+    /// A cell of the valves' band: its resistive terms, and their cell means for the element's
+    /// fine scales.
+    struct BandCell
+    {
+      unsigned int           cell;
+      std::array<double, 16> M; ///< ∫ σ N_a N_b
+      std::array<double, 12> F; ///< ∫ σ N_a u_Γ (valve velocity)
+      double                 resistance;      ///< mean σ
+      std::array<double, 3>  forcing;         ///< mean σ u_Γ
+    };
+    std::vector<BandCell> band; ///< sorted by cell
   };
 } // namespace heart::mechanics
