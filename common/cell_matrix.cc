@@ -16,20 +16,29 @@ namespace heart
   CellMatrix::CellMatrix(MPI_Comm comm, const dealii::IndexSet &owned,
                          const std::vector<dealii::types::global_dof_index> &cell_dofs, unsigned int dofs_per_cell,
                          unsigned int block_size)
+    : CellMatrix(comm, owned, std::vector<Segment>{{&cell_dofs, dofs_per_cell}}, block_size)
+  {}
+
+  CellMatrix::CellMatrix(MPI_Comm comm, const dealii::IndexSet &owned, const std::vector<Segment> &segments,
+                         unsigned int block_size)
   {
-    const PetscInt n_local = owned.n_elements(), n = owned.size();
-    entries_per_cell        = dofs_per_cell * dofs_per_cell;
-    const std::size_t cells = cell_dofs.size() / dofs_per_cell;
+    const PetscInt        n_local = owned.n_elements(), n = owned.size();
     std::vector<PetscInt> rows, columns;
-    rows.reserve(cells * entries_per_cell);
-    columns.reserve(cells * entries_per_cell);
-    for (std::size_t k = 0; k < cells; ++k)
-      for (unsigned int i = 0; i < dofs_per_cell; ++i)
-        for (unsigned int j = 0; j < dofs_per_cell; ++j)
-        {
-          rows.push_back(PetscInt(cell_dofs[k * dofs_per_cell + i]));
-          columns.push_back(PetscInt(cell_dofs[k * dofs_per_cell + j]));
-        }
+    for (const Segment &s : segments)
+    {
+      segment_start.push_back(rows.size());
+      entries_per_cell.push_back(s.dofs_per_cell * s.dofs_per_cell);
+      const std::size_t cells = s.cell_dofs->size() / s.dofs_per_cell;
+      rows.reserve(rows.size() + cells * entries_per_cell.back());
+      columns.reserve(rows.capacity());
+      for (std::size_t k = 0; k < cells; ++k)
+        for (unsigned int i = 0; i < s.dofs_per_cell; ++i)
+          for (unsigned int j = 0; j < s.dofs_per_cell; ++j)
+          {
+            rows.push_back(PetscInt((*s.cell_dofs)[k * s.dofs_per_cell + i]));
+            columns.push_back(PetscInt((*s.cell_dofs)[k * s.dofs_per_cell + j]));
+          }
+    }
     block_values.assign(rows.size(), 0.0);
     check_petsc(MatCreate(comm, &matrix), "MatCreate");
     check_petsc(MatSetSizes(matrix, n_local, n_local, n, n), "MatSetSizes");
@@ -45,9 +54,26 @@ namespace heart
       MatDestroy(&matrix);
   }
 
-  void CellMatrix::set_cell(unsigned int k, const double *local)
+  void CellMatrix::set_cell(unsigned int segment, unsigned int k, const double *local)
   {
-    std::copy(local, local + entries_per_cell, block_values.begin() + std::size_t(k) * entries_per_cell);
+    const unsigned int n = entries_per_cell[segment];
+    std::copy(local, local + n, block_values.begin() + segment_start[segment] + std::size_t(k) * n);
+  }
+
+  void BlockPlacement::add_cell(unsigned int k, unsigned int n, const dealii::types::global_dof_index *own,
+                                const double *R, double *K, dealii::PETScWrappers::MPI::Vector &residual,
+                                CellMatrix *jacobian) const
+  {
+    const dealii::types::global_dof_index *rows = dofs.empty() ? own : dofs.data() + std::size_t(k) * n;
+    residual.add(n, rows, R);
+    if (!jacobian)
+      return;
+    if (!column_factor.empty())
+      for (unsigned int j = 0; j < n; ++j)
+        if (const double f = column_factor[std::size_t(k) * n + j]; f != 1)
+          for (unsigned int i = 0; i < n; ++i)
+            K[i * n + j] *= f;
+    jacobian->set_cell(segment, k, K);
   }
 
   void CellMatrix::finish(const std::vector<PetscInt> &fixed, dealii::PETScWrappers::MPI::Vector &rhs)

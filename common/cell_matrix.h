@@ -28,6 +28,15 @@ namespace heart
     CellMatrix(MPI_Comm comm, const dealii::IndexSet &owned,
                const std::vector<dealii::types::global_dof_index> &cell_dofs, unsigned int dofs_per_cell,
                unsigned int block_size);
+    /// Cells of several blocks in one system (the monolithic FSI): one segment per block, its
+    /// cells' DoFs in the system's numbering.
+    struct Segment
+    {
+      const std::vector<dealii::types::global_dof_index> *cell_dofs;
+      unsigned int                                        dofs_per_cell;
+    };
+    CellMatrix(MPI_Comm comm, const dealii::IndexSet &owned, const std::vector<Segment> &segments,
+               unsigned int block_size);
     ~CellMatrix();
     CellMatrix(const CellMatrix &) = delete;
     CellMatrix &operator=(const CellMatrix &) = delete;
@@ -35,7 +44,9 @@ namespace heart
     /// The dense block of cell k (in the order of `cell_dofs`); every cell's is set in an assembly.
     void set_cell(unsigned int k, const dealii::FullMatrix<double> &local) { set_cell(k, &local(0, 0)); }
     /// The same from a row-major array.
-    void set_cell(unsigned int k, const double *local);
+    void set_cell(unsigned int k, const double *local) { set_cell(0, k, local); }
+    /// Cell k of a segment.
+    void set_cell(unsigned int segment, unsigned int k, const double *local);
     /// Sums the blocks (also into rows another rank owns) and makes the rows and columns of the
     /// `fixed` (owned) DoFs the identity, scaled by the mean diagonal so that they do not
     /// distort the spectrum the preconditioners see; their right-hand side entries become zero
@@ -46,8 +57,26 @@ namespace heart
 
   private:
     Mat                 matrix = nullptr;
-    std::vector<double> block_values; ///< the cells' blocks, in the order given to the constructor
-    unsigned int        entries_per_cell = 0;
+    std::vector<double>       block_values; ///< the cells' blocks, in the order given to the constructor
+    std::vector<std::size_t>  segment_start;    ///< of each segment in block_values
+    std::vector<unsigned int> entries_per_cell; ///< of each segment
+  };
+
+  /// Where a block's cells go in the system it is handed: by default its own (its DoFs, the
+  /// matrix's only segment); in a monolithic system, its rows and columns renumbered and the
+  /// columns of DoFs that are condensed onto another block's unknowns scaled (the fluid's
+  /// interface velocities, u_Σ = (d - d^n) / Δt: factor 1 / Δt).
+  struct BlockPlacement
+  {
+    std::vector<dealii::types::global_dof_index> dofs;          ///< per cell DoF; empty: the block's own
+    std::vector<double>                          column_factor; ///< per cell DoF; empty: 1
+    unsigned int                                 segment = 0;
+
+    /// Adds cell k's residual R (n entries) and, with a matrix, its block K (n x n, row-major;
+    /// its columns are scaled in place) to the system. `own` are the cell's DoFs in the
+    /// block's numbering.
+    void add_cell(unsigned int k, unsigned int n, const dealii::types::global_dof_index *own, const double *R, double *K,
+                  dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian) const;
   };
 
   /// Ends a block's assembly (collective): sums the residual over the ranks; with a matrix,

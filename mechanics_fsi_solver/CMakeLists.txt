@@ -1,4 +1,4 @@
-# mechanics_fsi_solver: one library per field block (solid/, fluid/) on the shared system
+# mechanics_fsi_solver: one library per field block (solid/, fluid/) and their coupling (fsi/) on the shared system
 # (common/: the cell matrix, Newton, the displacement solver), and the program with its couplings.
 
 add_library(solid_mechanics STATIC
@@ -37,7 +37,20 @@ target_include_directories(fluid_dynamics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/flu
 target_link_libraries(fluid_dynamics heart_system fluid_element fluid_valves)
 deal_ii_setup_target(fluid_dynamics)
 
+# The monolithic FSI: both blocks in one system, its preconditioner, the link to ale_solver.
+add_library(fsi STATIC
+  fsi/ale_link.cc
+  fsi/fsi_driver.cc
+  fsi/fsi_interface.cc
+  fsi/fsi_linear_solver.cc
+  fsi/fsi_parameters.cc
+  fsi/fsi_system.cc
+)
+target_include_directories(fsi PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fsi)
+target_link_libraries(fsi solid_mechanics fluid_dynamics)
+deal_ii_setup_target(fsi)
+
 add_executable(mechanics_fsi_solver mechanics_fsi_solver.cc ep_link.cc cavity_link.cc)
-target_link_libraries(mechanics_fsi_solver solid_mechanics fluid_dynamics)
+target_link_libraries(mechanics_fsi_solver fsi solid_mechanics fluid_dynamics)
 deal_ii_setup_target(mechanics_fsi_solver)
 set_target_properties(mechanics_fsi_solver PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -2,13 +2,15 @@
 // appendix A) and the blood flow (sec. 2.6). It runs the solid alone: quasi-statically (the
 // Land et al. 2015 benchmarks and the diastolic ramp), or in time (elastodynamics after the
 // ramp, with T_act prescribed or received from ep_solver); or the fluid alone (FlowDriver),
-// on a fixed or prescribed-moving mesh. The monolithic FSI comes later.
+// on a fixed or prescribed-moving mesh; or both in one monolithic system (FsiDriver), the
+// fluid mesh moved by ale_solver.
 
 #include "csv_writer.h"
 #include "cavity.h"
 #include "cavity_link.h"
 #include "ep_link.h"
 #include "flow_driver.h"
+#include "fsi_driver.h"
 #include "errors.h"
 #include "field_series.h"
 #include "implicit_coupling.h"
@@ -116,11 +118,14 @@ namespace heart::mechanics
     void declare_parameters(dealii::ParameterHandler &prm) const override
     {
       using namespace dealii::Patterns;
-      prm.declare_entry("Mode", "solid", Selection("solid|solid dynamics|fluid"),
+      prm.declare_entry("Mode", "solid", Selection("solid|solid dynamics|fluid|fsi"),
                         "solid: the wall alone, quasi-static. solid dynamics: the quasi-static ramp to the "
                         "full loads, then elastodynamics over the scene's time steps. fluid: the blood alone "
-                        "(subsection Fluid) on the case's fluid mesh, fixed or moved by a prescribed d_ALE.");
+                        "(subsection Fluid) on the case's fluid mesh, fixed or moved by a prescribed d_ALE. "
+                        "fsi: wall and blood in one monolithic system (subsection FSI), the fluid mesh moved "
+                        "by ale_solver (the scene must name ale).");
       FluidParameters::declare(prm);
+      FsiParameters::declare(prm);
       prm.declare_entry("Density", "1000", Double(0), "rho_s [kg/m^3] (paper table).");
       prm.declare_entry("Robin normal damping", "2e4", Double(0), "C_perp [Pa s/m] (paper table)");
       prm.declare_entry("Robin tangential damping", "2e3", Double(0), "C_par [Pa s/m] (paper table)");
@@ -272,8 +277,11 @@ namespace heart::mechanics
       }
       dynamics         = prm.get("Mode") == "solid dynamics";
       fluid_only       = prm.get("Mode") == "fluid";
-      if (fluid_only)
+      monolithic       = prm.get("Mode") == "fsi";
+      if (fluid_only || monolithic)
         fluid = FluidParameters::parse(prm, f, scene.time_step);
+      if (monolithic)
+        check_fsi(prm, scene);
       if (fluid_only && !fluid.circulation_sections.empty() && !scene.names_participant("circulation"))
         throw InputError(f, "Mechanics/Fluid/Pressure boundaries", "p_in/p_out",
                          "the section pressures come from circulation_solver: the scene must name circulation");
@@ -307,8 +315,24 @@ namespace heart::mechanics
     void run(RunContext &context) override;
     /// The fluid block alone, on the case's fluid mesh.
     void run_fluid(RunContext &context) const;
+    /// Fluid and solid in one system, the fluid mesh moved by ale_solver.
+    void run_fsi(RunContext &context) const;
 
   private:
+    /// Mode = fsi: the FSI settings, and the loads that Σ's fluid replaces must be absent.
+    void check_fsi(dealii::ParameterHandler &prm, const SceneSettings &scene)
+    {
+      const std::string &f = scene.file;
+      fsi                  = FsiParameters::parse(prm, f);
+      if (!scene.names_participant("ale"))
+        throw InputError(f, "Mechanics/Mode", "fsi", "needs the participant 'ale' (the fluid mesh's motion)");
+      if (p.pressure.count(tags::sigma) || !p.chamber_pressure.empty())
+        throw InputError(f, "Mechanics/Pressure boundaries", prm.get("Pressure boundaries"),
+                         "with Mode = fsi the blood loads Σ: no pressure on it (nor Chamber pressures)");
+      if (std::count(fluid.walls.begin(), fluid.walls.end(), tags::sigma) == 0)
+        throw InputError(f, "Mechanics/Fluid/Wall boundaries", "", "with Mode = fsi, Σ (20) is the fluid's moving wall");
+    }
+
     /// The case's solid mesh and its fields (fibres; c_buf where the case has a ring).
     SolidCase read_case() const;
     /// Backward-displacement unloading (Sellier 2011; Regazzoni et al. 2022): X_(k+1) = x - d(X_k),
@@ -345,8 +369,9 @@ namespace heart::mechanics
     coupling::ImplicitSettings unloading_acceleration;
     Point<3>                 origin;
     bool                     dynamics = false, remove_loads = false, circulation_pressure = false;
-    bool                     fluid_only = false;
+    bool                     fluid_only = false, monolithic = false;
     FluidParameters          fluid;
+    FsiParameters            fsi;
     std::string              tension_source = "uniform", tension_expression = "0";
   };
 
@@ -594,10 +619,36 @@ namespace heart::mechanics
     summary.merge_into(context.summary_file());
   }
 
+  void MechanicsFsiSolver::run_fsi(RunContext &context) const
+  {
+    Summary         summary;
+    const SolidCase c = read_case();
+    SolidMechanics  solid(context.comm, p, context.timers);
+    solid.create_from_mesh(c.mesh, c.frame, c.c_buf);
+    solid.setup();
+    std::unique_ptr<FsiDriver> driver;
+    {
+      Timers::Scope scope(context.timers.section("fsi set-up (meshes, Σ, DoFs, matrix pattern)"));
+      driver = std::make_unique<FsiDriver>(context, fluid, fsi, read_fluid_case(context.scene), solid, p);
+    }
+    // The coupling's set-up is collective over the launch.
+    coupling::Coupling link(context.coupling_settings());
+    AleLink            ale(link, driver->fluid_block(), tags::sigma);
+    link.initialize();
+    driver->run(summary, ale);
+    context.report_replay(link.finish());
+    if (!context.logger.is_root())
+      return;
+    summary.add("scene", context.scene.name);
+    summary.merge_into(context.summary_file());
+  }
+
   void MechanicsFsiSolver::run(RunContext &context)
   {
     if (fluid_only)
       return run_fluid(context);
+    if (monolithic)
+      return run_fsi(context);
     Summary         summary;
     const SolidCase loaded = read_case();
     SolidCase       reference = loaded;

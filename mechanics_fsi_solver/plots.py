@@ -3,9 +3,12 @@
 2015 ellipsoid (problems 2 and 3), when the run wrote midline.csv; the fluid's traces (section
 flow rates and pressures, drag and lift, velocity errors, Newton iterations), when it wrote
 fluid.csv, with the valves' opening coefficients and their events (valve_events.csv) when it has
-valves. Usage: plots.py OUTPUT_DIR"""
+valves; the pressure wave of a monolithic FSI run, when it wrote fsi.csv (the wall's radial
+displacement at the stations over time, its space-time map, the axis pressure at a few times,
+the arrival times against the measured and Moens-Korteweg speeds). Usage: plots.py OUTPUT_DIR"""
 
 import csv
+import json
 import sys
 from pathlib import Path
 
@@ -55,8 +58,63 @@ def fluid_traces(out):
     fig.savefig(Path(out) / "fluid_traces.png", dpi=110)
 
 
+def fsi_wave(out):
+    path = Path(out) / "fsi.csv"
+    if not path.exists():
+        return
+    reader = csv.reader(path.open())
+    header = [name.split(" [")[0] for name in next(reader)]
+    rows = [[float(x) for x in row] for row in reader]
+    if not rows:
+        return
+    t = [1e3 * r[0] for r in rows]
+    wall = [(float(n[3:-2]), k) for k, n in enumerate(header) if n.startswith("dr_")]
+    axis = [(float(n[2:-2]), k) for k, n in enumerate(header) if n.startswith("p_")]
+    summary = json.loads((Path(out) / "summary.json").read_text()) if (Path(out) / "summary.json").exists() else {}
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7))
+    ax = axes[0][0]
+    for z, k in wall:
+        ax.plot(t, [1e6 * r[k] for r in rows], label=f"z = {z:g} mm")
+    ax.set_xlabel("t [ms]")
+    ax.set_ylabel("radial wall displacement [µm]")
+    ax.legend(fontsize=7)
+    ax = axes[0][1]
+    if len(wall) >= 2:
+        grid = [[1e6 * r[k] for r in rows] for _, k in wall]
+        image = ax.imshow(grid, aspect="auto", origin="lower", cmap="viridis",
+                          extent=[t[0], t[-1], wall[0][0], wall[-1][0]])
+        fig.colorbar(image, ax=ax, label="radial displacement [µm]")
+    ax.set_xlabel("t [ms]")
+    ax.set_ylabel("z [mm]")
+    ax.set_title("space-time map of the wall")
+    ax = axes[1][0]
+    for fraction in (0.2, 0.4, 0.6, 0.8):
+        r = rows[min(len(rows) - 1, int(fraction * len(rows)))]
+        ax.plot([z for z, _ in axis], [r[k] for _, k in axis], "o-", label=f"t = {1e3 * r[0]:.1f} ms")
+    ax.set_xlabel("z [mm]")
+    ax.set_ylabel("axis pressure [Pa]")
+    ax.legend(fontsize=7)
+    ax = axes[1][1]
+    arrivals = [(z, summary[f"arrival_{i}_ms"]) for i, (z, _) in enumerate(wall) if f"arrival_{i}_ms" in summary]
+    if arrivals:
+        ax.plot([a for _, a in arrivals], [z for z, _ in arrivals], "o", label="half-peak arrival")
+        t0 = arrivals[0][1]
+        for key, style, name in (("wave_speed_m_s", "-", "measured"), ("moens_korteweg_m_s", "--", "Moens-Korteweg")):
+            if key in summary:
+                c = summary[key]  # m/s = mm/ms
+                ax.plot([t0, arrivals[-1][1]], [arrivals[0][0], arrivals[0][0] + c * (arrivals[-1][1] - t0)], style,
+                        label=f"{name}: {c:.2f} m/s")
+        ax.legend(fontsize=8)
+    ax.set_xlabel("t [ms]")
+    ax.set_ylabel("z [mm]")
+    ax.set_title("wave front")
+    fig.tight_layout()
+    fig.savefig(Path(out) / "fsi_wave.png", dpi=110)
+
+
 def main(out):
     fluid_traces(out)
+    fsi_wave(out)
     path = Path(out) / "midline.csv"
     if not path.exists():
         return

@@ -33,8 +33,8 @@ foreach(suite cli launcher)
   set_tests_properties(${suite} PROPERTIES
     ENVIRONMENT "HEART_BUILD_DIR=${CMAKE_BINARY_DIR};HEART_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 endforeach()
-# The fluid, ale_solver and the valves through the launcher at CI size.
-foreach(suite fluid ale valves)
+# The fluid, ale_solver, the valves and the monolithic FSI through the launcher at CI size.
+foreach(suite fluid ale valves fsi)
   add_test(NAME ${suite}
            COMMAND ${SYSTEM_PYTHON} -m unittest -v test_${suite}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/scripts)

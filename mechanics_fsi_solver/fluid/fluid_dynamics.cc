@@ -258,14 +258,22 @@ namespace heart::mechanics
   double FluidDynamics::assemble_residual(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian,
                                           bool constrain)
   {
+    residual                   = 0;
+    const std::string inverted = add_cells(residual, jacobian, BlockPlacement());
+    return finish_assembly(residual, jacobian, dirichlet, constrain, "fluid", inverted, when());
+  }
+
+  std::string FluidDynamics::when() const { return "at t = " + std::to_string(time) + " s"; }
+
+  std::string FluidDynamics::add_cells(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian,
+                                       const BlockPlacement &placement)
+  {
     Timers::Scope scope(timers.section(jacobian ? "fluid assembly (residual + Jacobian)" : "fluid assembly (residual)"));
     space.gather(old, gathered_old);
     space.gather(extrapolated, gathered_w);
-    residual = 0;
     VmsLesElement::State  s;
     VmsLesElement::Vector R;
     auto                  K = std::make_unique<VmsLesElement::Matrix>();
-    std::vector<dealii::types::global_dof_index> indices(VmsLesElement::n_dofs);
     std::string inverted;
     auto        face = faces.begin();
     auto        in_band = band.begin();
@@ -313,13 +321,9 @@ namespace heart::mechanics
           element.add_neumann_face(face->vertex, area_normal(*face, x), section->second, p.backflow_beta, s.u, s.w, R,
                                    jacobian ? K.get() : nullptr);
       }
-      indices.assign(dofs.begin() + 16 * k, dofs.begin() + 16 * (k + 1));
-      residual.add(indices, std::vector<double>(R.begin(), R.end()));
-      if (jacobian)
-        jacobian->set_cell(k, &(*K)[0][0]);
+      placement.add_cell(k, VmsLesElement::n_dofs, &dofs[16 * k], R.data(), &(*K)[0][0], residual, jacobian);
     }
-    return finish_assembly(residual, jacobian, dirichlet, constrain, "fluid", inverted,
-                           "at t = " + std::to_string(time) + " s");
+    return inverted;
   }
 
   unsigned long FluidDynamics::update_valve_band(const std::vector<RiisValve> &valves, const std::vector<double> &rates)
@@ -396,6 +400,27 @@ namespace heart::mechanics
   }
 
   void FluidDynamics::accept_step() { old = ghosted; }
+
+  void FluidDynamics::impose(const std::vector<PetscInt> &owned_dofs, const std::vector<double> &values)
+  {
+    for (std::size_t i = 0; i < owned_dofs.size(); ++i)
+      u(owned_dofs[i]) = values[i];
+    u.compress(dealii::VectorOperation::insert);
+    ghosted = u;
+    space.gather(ghosted, gathered_u);
+  }
+
+  void FluidDynamics::set_mesh_displacement(const std::vector<dealii::Tensor<1, 3>> &d)
+  {
+    if (d.size() != displacement.size())
+      throw RunError("fluid: a mesh displacement of " + std::to_string(d.size()) + " cell vertices for " +
+                     std::to_string(displacement.size()));
+    for (std::size_t i = 0; i < d.size(); ++i)
+    {
+      mesh_velocity[i] = (d[i] - displacement[i]) / p.element.dt;
+      displacement[i]  = d[i];
+    }
+  }
 
   double FluidDynamics::flow_rate(unsigned int id) const
   {

@@ -44,6 +44,23 @@ namespace heart::mechanics
     /// (in the matrix, the identity scaled by the mean diagonal: CellMatrix::finish). Returns |R|. An inverted element or a non-finite residual
     /// throws, naming where.
     double assemble(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian) override;
+    /// The cells' residuals (and Jacobian blocks) added to a system where `placement` puts them,
+    /// without the end of the assembly (a monolithic system ends it once for all its blocks).
+    /// Returns why a cell was rejected (an inverted element), or nothing.
+    std::string add_cells(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian,
+                          const BlockPlacement &placement);
+    /// "at t = ... s", for the messages of an assembly's end.
+    std::string when() const;
+    /// The DoFs with Dirichlet rows (walls, prescribed velocities) this rank owns.
+    const std::vector<PetscInt> &dirichlet_dofs() const { return dirichlet; }
+    /// Sets owned entries of the iterate (the interface velocities a monolithic FSI derives
+    /// from the wall's displacement).
+    void impose(const std::vector<PetscInt> &owned_dofs, const std::vector<double> &values);
+    /// d_ALE^{n+1} at each cell's vertices (cell k, vertex v at 4k + v), from ale_solver; also
+    /// u_ALE = (d_ALE^{n+1} - d_ALE^n) / Δt. Call it before begin_step.
+    void set_mesh_displacement(const std::vector<dealii::Tensor<1, 3>> &d);
+    /// The cells this rank assembles (in the order of cell_dofs()).
+    const std::vector<dealii::DoFHandler<3>::active_cell_iterator> &local_cells() const { return cells; }
     void   update(const dealii::PETScWrappers::MPI::Vector &increment) override;
     double solution_norm() const override { return u.l2_norm(); }
     /// The last solve's state is the new u^n.
@@ -82,6 +99,9 @@ namespace heart::mechanics
     std::string write(const std::string &dir, const std::string &name, unsigned int index, double t) const;
 
     const dealii::PETScWrappers::MPI::Vector &solution() const { return ghosted; }
+    const SimplexSpace                       &solution_space() const { return space; }
+    double                                    time_step() const { return p.element.dt; }
+    double                                    density() const { return p.element.density; }
     std::size_t                               n_vertices() const { return space.mesh().mesh().points.size(); }
 
   private:

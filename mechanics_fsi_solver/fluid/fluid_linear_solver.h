@@ -7,6 +7,8 @@
 
 #include <petscksp.h>
 
+#include <string>
+
 namespace heart::mechanics
 {
   /// The velocity–pressure systems of the fluid: right-preconditioned GMRES with a block
@@ -47,4 +49,9 @@ namespace heart::mechanics
     unsigned int      fresh_iterations = 0; ///< of the first solve after the last rebuild
     bool              stale            = false;
   };
+
+  /// The fluid's block preconditioner (above) on `pc`, whose options carry `prefix` ("fluid_"
+  /// for the fluid alone; the monolithic FSI's fluid split has its own): set up from the
+  /// node blocks of its matrix, so it works on the fluid block of a larger system too.
+  void set_up_fluid_preconditioner(PC pc, const std::string &prefix, FluidLinearSolver::VelocityPreconditioner velocity);
 } // namespace heart::mechanics

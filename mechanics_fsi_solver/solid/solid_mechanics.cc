@@ -67,7 +67,6 @@ namespace heart::mechanics
     Sg.resize(n / 3);
     for (auto *u : {&cell_now, &cell_previous, &cell_older})
       u->resize(n);
-    indices.resize(n);
     face_phi.resize(n);
     face_trace.resize(n);
     face_FiTg.resize(n);
@@ -374,9 +373,18 @@ namespace heart::mechanics
 
   double SolidMechanics::assemble(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian)
   {
+    residual = 0;
+    add_cells(residual, jacobian, BlockPlacement());
+    return finish_assembly(residual, jacobian, fixed, true, "mechanics", inverted, when());
+  }
+
+  std::string SolidMechanics::when() const { return "at load factor " + std::to_string(load); }
+
+  std::string SolidMechanics::add_cells(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian,
+                                        const BlockPlacement &placement)
+  {
     const bool with_tangent = jacobian != nullptr;
     Timers::Scope scope(timers.section(with_tangent ? "assembly (residual + tangent)" : "assembly (residual)"));
-    residual = 0;
     inverted.clear();
     reference.gather(ghosted, gathered_now);
     if (dt > 0)
@@ -407,14 +415,9 @@ namespace heart::mechanics
         if (face->spring.m() > 0)
           assemble_robin(*face, with_tangent, K, R);
       }
-      const dealii::types::global_dof_index *dofs_here = reference.dofs(k);
-      indices.assign(dofs_here, dofs_here + n);
-      residual.add(indices, R);
-      if (with_tangent)
-        jacobian->set_cell(k, K);
+      placement.add_cell(k, n, reference.dofs(k), R.begin(), with_tangent ? &K(0, 0) : nullptr, residual, jacobian);
     }
-    return finish_assembly(residual, jacobian, fixed, true, "mechanics", inverted,
-                           "at load factor " + std::to_string(load));
+    return inverted;
   }
 
   void SolidMechanics::update(const dealii::PETScWrappers::MPI::Vector &increment)

@@ -71,10 +71,22 @@ namespace heart::mechanics
     /// The load factor of the pressures and the uniform active tension (the ramp's).
     void set_load(double factor) { load = factor; }
     double assemble(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian) override;
+    /// The cells' residuals (and tangent blocks) added where `placement` puts them, without the
+    /// end of the assembly (a monolithic system ends it once). Returns why a cell was rejected
+    /// (an inverted element), or nothing.
+    std::string add_cells(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian,
+                          const BlockPlacement &placement);
+    std::string when() const;
+    /// The clamped DoFs this rank owns.
+    const std::vector<PetscInt> &fixed_dofs() const { return fixed; }
+    /// The displacement space (its DoFs, owned and relevant sets).
+    const SimplexSpace &displacement_space() const { return *space; }
     void   update(const dealii::PETScWrappers::MPI::Vector &increment) override;
     double solution_norm() const override { return displacement.l2_norm(); }
     /// The displacement (owned DoFs): a failed Newton attempt puts the saved one back.
     const dealii::PETScWrappers::MPI::Vector &state() const { return displacement; }
+    /// d^n of the time step being solved.
+    const dealii::PETScWrappers::MPI::Vector &previous_state() const { return previous; }
     void                                      restore(const dealii::PETScWrappers::MPI::Vector &d);
 
     /// Elastodynamics from the current (equilibrium) state at rest: d^{n-1} = d^n = d, steps of
@@ -198,7 +210,6 @@ namespace heart::mechanics
     /// Scratch, sized once (no allocation in the cell loop): one cell's DoF values, its DoFs,
     /// and per point the face values and P ∇N_a, S ∇N_a per node.
     std::vector<double>                                  cell_now, cell_previous, cell_older;
-    std::vector<dealii::types::global_dof_index>         indices;
     std::vector<SymmetricTensor<2, 3>>                   B, CB;
     std::vector<Tensor<1, 3>>                            face_FiTg, Pg, Sg;
     std::vector<double>                                  face_phi, face_trace;

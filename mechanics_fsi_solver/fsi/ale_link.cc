@@ -1,0 +1,84 @@
+#include "ale_link.h"
+
+#include "fluid_domain.h"
+
+#include <cmath>
+#include <limits>
+#include <map>
+#include <set>
+
+namespace heart::mechanics
+{
+  AleLink::AleLink(coupling::Coupling &coupling, const FluidDynamics &fluid, unsigned int sigma)
+    : link(coupling)
+  {
+    const SimplexSpace    &space = fluid.solution_space();
+    const TetMesh         &mesh  = space.mesh().mesh();
+    std::set<unsigned int> on_sigma;
+    for (std::size_t f = 0; f < mesh.faces.size(); ++f)
+      if (mesh.face_ids[f] == sigma)
+        on_sigma.insert(mesh.faces[f].begin(), mesh.faces[f].end());
+    // The vertices of this rank's cells (by mesh id), and the owned ones on Σ.
+    std::map<unsigned int, std::pair<PetscInt, bool>> local; // id -> first DoF, owned
+    for (const auto &cell : fluid.local_cells())
+      for (unsigned int v = 0; v < 4; ++v)
+      {
+        const auto dof = cell->vertex_dof_index(v, 0);
+        local[mesh.cells[cell->id().get_coarse_cell_id()][v]] = {PetscInt(dof), space.owned().is_element(dof)};
+      }
+    std::map<unsigned int, unsigned int> position;
+    std::vector<coupling::Point>         points, wall_points;
+    std::vector<char>                    owned;
+    std::vector<long>                    ids, wall_ids;
+    for (const auto &[id, dof] : local)
+    {
+      position[id] = unsigned(points.size());
+      const auto &x = mesh.points[id];
+      points.push_back({{x[0], x[1], x[2]}});
+      owned.push_back(dof.second);
+      ids.push_back(id);
+      if (dof.second && on_sigma.count(id))
+      {
+        wall_points.push_back(points.back());
+        wall_ids.push_back(id);
+        wall_dofs.push_back(dof.first);
+      }
+    }
+    for (const auto &cell : fluid.local_cells())
+      for (unsigned int v = 0; v < 4; ++v)
+        cell_vertex.push_back(position.at(mesh.cells[cell->id().get_coarse_cell_id()][v]));
+    double shortest = std::numeric_limits<double>::max();
+    for (const auto &c : mesh.cells)
+      for (unsigned int a = 0; a < 4; ++a)
+        for (unsigned int b = a + 1; b < 4; ++b)
+        {
+          const auto &p = mesh.points[c[a]], &q = mesh.points[c[b]];
+          shortest = std::min(shortest, std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]));
+        }
+    link.add_mesh("sigma", wall_points, std::vector<char>(wall_points.size(), 1), wall_ids, shortest);
+    link.add_mesh("fluid", points, owned, ids, shortest);
+    for (const auto &c : coupling::fluid_domain_channels())
+      link.add_channel(c);
+  }
+
+  void AleLink::send_wall(long step, const dealii::PETScWrappers::MPI::Vector &wall)
+  {
+    std::vector<double> values;
+    values.reserve(3 * wall_dofs.size());
+    for (const PetscInt dof : wall_dofs)
+      for (PetscInt c = 0; c < 3; ++c)
+        values.push_back(wall(dof + c));
+    link.send("d_Sigma", step, 0, values);
+  }
+
+  std::vector<dealii::Tensor<1, 3>> AleLink::receive_lifting(long step)
+  {
+    std::vector<double> values;
+    link.receive("d_ALE", step, 0, values);
+    std::vector<dealii::Tensor<1, 3>> d(cell_vertex.size());
+    for (std::size_t i = 0; i < cell_vertex.size(); ++i)
+      for (unsigned int c = 0; c < 3; ++c)
+        d[i][c] = values[3 * cell_vertex[i] + c];
+    return d;
+  }
+} // namespace heart::mechanics

@@ -1,0 +1,67 @@
+#pragma once
+
+#include "ale_link.h"
+#include "cell_matrix.h"
+#include "csv_writer.h"
+#include "field_series.h"
+#include "fluid_dynamics.h"
+#include "fsi_interface.h"
+#include "fsi_linear_solver.h"
+#include "fsi_parameters.h"
+#include "fsi_system.h"
+#include "newton_solver.h"
+#include "program.h"
+#include "simplex_space.h"
+#include "solid_mechanics.h"
+#include "summary.h"
+
+#include <memory>
+#include <vector>
+
+namespace heart::mechanics
+{
+  /// mechanics_fsi_solver with both blocks in one monolithic system (reference paper sec. 3.2):
+  /// it owns the fluid block, the system, Newton and the time loop; the solid block is the
+  /// program's. The step is the FSI part of the paper's step list: receive d_ALE^{n+1} (lifted
+  /// by ale_solver from d^n), move the fluid mesh, take the section pressures of t^{n+1}, solve
+  /// fluid and solid together, send d^{n+1} on Σ.
+  class FsiDriver
+  {
+  public:
+    FsiDriver(RunContext &context, const FluidParameters &fluid_parameters, const FsiParameters &parameters,
+              const TetMesh &fluid_mesh, SolidMechanics &solid, const SolidParameters &solid_parameters);
+    /// The time loop, the fluid mesh moved by ale_solver through `ale`.
+    void run(Summary &summary, AleLink &ale);
+    FluidDynamics &fluid_block() { return fluid; }
+
+  private:
+    /// One time step's Newton; a step that does not converge is an error naming it.
+    unsigned int solve_step(long step, unsigned long &gmres);
+    void         open_time_series();
+    void         write_row(double t, unsigned int newton, unsigned int gmres, double seconds);
+    void         write_fields(double t, unsigned int index);
+    /// The wave's arrival at each station (when its radial displacement first reaches half of
+    /// its largest value) and the speed of the least-squares line through them.
+    void summarise(Summary &summary, long steps, unsigned long newton, unsigned long gmres) const;
+
+    RunContext                        &context;
+    FsiParameters                      p;
+    SolidParameters                    solid_p;
+    DistributedMesh                    mesh;
+    SimplexSpace                       space;
+    FluidDynamics                      fluid;
+    SolidMechanics                    &solid;
+    FsiInterface                       sigma;
+    FsiSystem                          system;
+    CellMatrix                         jacobian;
+    FsiLinearSolver                    linear;
+    NewtonSolver                       newton;
+    std::unique_ptr<CsvWriter>         csv;
+    FieldSeries                        flow_series, wall_series;
+    std::vector<double>                times;
+    std::vector<std::vector<double>>   radial; ///< per station, over time [m]
+    double                             initial_volume = 0, inflow_volume = 0;
+    /// Over the run: the largest |ΔV| of the fluid domain, and of ΔV minus the net inflow [m^3].
+    double                             largest_change = 0, largest_imbalance = 0;
+  };
+} // namespace heart::mechanics
