@@ -20,6 +20,7 @@ add_library(heart_system STATIC
   block_linear_solver.cc
   cell_matrix.cc
   newton_solver.cc
+  reused_preconditioner.cc
 )
 target_link_libraries(heart_system heart_common)
 deal_ii_setup_target(heart_system)

@@ -3,7 +3,6 @@
 #include "errors.h"
 
 #include <set>
-#include <sstream>
 #include <string>
 
 namespace heart::mechanics
@@ -57,6 +56,7 @@ namespace heart::mechanics
 
   FluidLinearSolver::FluidLinearSolver(MPI_Comm comm, const CellMatrix &matrix, VelocityPreconditioner velocity)
     : matrix(matrix)
+    , reuse("fluid: GMRES + block preconditioner")
   {
     check_petsc(KSPCreate(comm, &ksp), "KSPCreate");
     check_petsc(KSPSetOptionsPrefix(ksp, "fluid_"), "KSPSetOptionsPrefix");
@@ -80,37 +80,6 @@ namespace heart::mechanics
   unsigned int FluidLinearSolver::solve(const dealii::PETScWrappers::MPI::Vector &b,
                                         dealii::PETScWrappers::MPI::Vector &x, double tolerance, bool rebuild)
   {
-    auto attempt = [&](bool fresh) {
-      const bool reuse = setups > 0 && !fresh;
-      setups += !reuse;
-      check_petsc(KSPSetOperators(ksp, matrix.petsc(), matrix.petsc()), "KSPSetOperators");
-      check_petsc(KSPSetReusePreconditioner(ksp, reuse ? PETSC_TRUE : PETSC_FALSE), "KSPSetReusePreconditioner");
-      check_petsc(KSPSetTolerances(ksp, tolerance, 1e-300, PETSC_DEFAULT, reuse ? 200 : 1000), "KSPSetTolerances");
-      check_petsc(KSPSolve(ksp, b, x), "KSPSolve");
-      KSPConvergedReason reason;
-      check_petsc(KSPGetConvergedReason(ksp, &reason), "KSPGetConvergedReason");
-      return reason > 0;
-    };
-    rebuild                  = rebuild || stale;
-    const unsigned int built = setups;
-    if (!attempt(rebuild) && (rebuild || !attempt(true)))
-    {
-      KSPConvergedReason reason;
-      PetscInt           iterations;
-      PetscReal          norm;
-      check_petsc(KSPGetConvergedReason(ksp, &reason), "KSPGetConvergedReason");
-      check_petsc(KSPGetIterationNumber(ksp, &iterations), "KSPGetIterationNumber");
-      check_petsc(KSPGetResidualNorm(ksp, &norm), "KSPGetResidualNorm");
-      std::ostringstream why;
-      why << "fluid: GMRES + block preconditioner did not converge to the relative tolerance " << tolerance
-          << " (PETSc reason " << int(reason) << ", " << iterations << " iterations, residual " << norm << ")";
-      throw RunError(why.str());
-    }
-    PetscInt iterations;
-    check_petsc(KSPGetIterationNumber(ksp, &iterations), "KSPGetIterationNumber");
-    if (setups != built)
-      fresh_iterations = unsigned(iterations);
-    stale = unsigned(iterations) > 2 * fresh_iterations + 5;
-    return unsigned(iterations);
+    return reuse.solve(ksp, matrix.petsc(), b, x, tolerance, rebuild);
   }
 } // namespace heart::mechanics

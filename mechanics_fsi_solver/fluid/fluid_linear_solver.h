@@ -2,6 +2,7 @@
 
 #include "cell_matrix.h"
 #include "newton_solver.h"
+#include "reused_preconditioner.h"
 
 #include <deal.II/lac/petsc_vector.h>
 
@@ -33,21 +34,16 @@ namespace heart::mechanics
     FluidLinearSolver(const FluidLinearSolver &) = delete;
     FluidLinearSolver &operator=(const FluidLinearSolver &) = delete;
 
-    /// Solves A x = b to the relative tolerance. The preconditioner is rebuilt when asked, when
-    /// a reused one fails, and when the last solve needed more than twice (plus 5) the
-    /// iterations of the first solve after the last rebuild (a reuse that has gone stale). A
-    /// solve that still fails throws, naming the reason, the residual and the iterations.
-    /// Returns the GMRES iterations.
+    /// Solves A x = b to the relative tolerance, the preconditioner kept while it serves
+    /// (ReusedPreconditioner). Returns the GMRES iterations.
     unsigned int solve(const dealii::PETScWrappers::MPI::Vector &b, dealii::PETScWrappers::MPI::Vector &x,
                        double relative_tolerance, bool rebuild_preconditioner) override;
-    unsigned int n_preconditioner_setups() const override { return setups; }
+    unsigned int n_preconditioner_setups() const override { return reuse.setups(); }
 
   private:
-    const CellMatrix &matrix;
-    KSP               ksp    = nullptr;
-    unsigned int      setups = 0;
-    unsigned int      fresh_iterations = 0; ///< of the first solve after the last rebuild
-    bool              stale            = false;
+    const CellMatrix    &matrix;
+    KSP                  ksp = nullptr;
+    ReusedPreconditioner reuse;
   };
 
   /// The fluid's block preconditioner (above) on `pc`, whose options carry `prefix` ("fluid_"

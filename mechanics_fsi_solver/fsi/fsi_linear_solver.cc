@@ -2,7 +2,6 @@
 
 #include "errors.h"
 
-#include <sstream>
 
 namespace heart::mechanics
 {
@@ -23,6 +22,7 @@ namespace heart::mechanics
                                    const std::vector<dealii::Point<3>> &solid_nodes, Coupling coupling,
                                    FluidLinearSolver::VelocityPreconditioner velocity)
     : matrix(matrix)
+    , reuse("fsi: GMRES + block preconditioner")
   {
     for (const auto &x : solid_nodes)
       coordinates.insert(coordinates.end(), {x[0], x[1], x[2]});
@@ -84,45 +84,11 @@ namespace heart::mechanics
   unsigned int FsiLinearSolver::solve(const dealii::PETScWrappers::MPI::Vector &b, dealii::PETScWrappers::MPI::Vector &x,
                                       double tolerance, bool rebuild)
   {
-    auto attempt = [&](bool fresh) {
-      const bool reuse = setups > 0 && !fresh;
-      check_petsc(KSPSetOperators(ksp, matrix.petsc(), matrix.petsc()), "KSPSetOperators");
-      check_petsc(KSPSetReusePreconditioner(ksp, reuse ? PETSC_TRUE : PETSC_FALSE), "KSPSetReusePreconditioner");
-      if (setups == 0)
-      {
-        // GAMG builds the rigid-body modes from the coordinates once its block has a matrix
-        // (with 3 DoFs per node): after the split's set-up.
-        check_petsc(KSPSetUp(ksp), "KSPSetUp");
-        check_petsc(PCSetCoordinates(solid_pc, 3, PetscInt(coordinates.size() / 3), coordinates.data()),
-                    "PCSetCoordinates");
-      }
-      setups += !reuse;
-      check_petsc(KSPSetTolerances(ksp, tolerance, 1e-300, PETSC_DEFAULT, reuse ? 300 : 1000), "KSPSetTolerances");
-      check_petsc(KSPSolve(ksp, b, x), "KSPSolve");
-      KSPConvergedReason reason;
-      check_petsc(KSPGetConvergedReason(ksp, &reason), "KSPGetConvergedReason");
-      return reason > 0;
-    };
-    rebuild                  = rebuild || stale;
-    const unsigned int built = setups;
-    if (!attempt(rebuild) && (rebuild || !attempt(true)))
-    {
-      KSPConvergedReason reason;
-      PetscInt           iterations;
-      PetscReal          norm;
-      check_petsc(KSPGetConvergedReason(ksp, &reason), "KSPGetConvergedReason");
-      check_petsc(KSPGetIterationNumber(ksp, &iterations), "KSPGetIterationNumber");
-      check_petsc(KSPGetResidualNorm(ksp, &norm), "KSPGetResidualNorm");
-      std::ostringstream why;
-      why << "fsi: GMRES + block preconditioner did not converge to the relative tolerance " << tolerance
-          << " (PETSc reason " << int(reason) << ", " << iterations << " iterations, residual " << norm << ")";
-      throw RunError(why.str());
-    }
-    PetscInt iterations;
-    check_petsc(KSPGetIterationNumber(ksp, &iterations), "KSPGetIterationNumber");
-    if (setups != built)
-      fresh_iterations = unsigned(iterations);
-    stale = unsigned(iterations) > 2 * fresh_iterations + 5;
-    return unsigned(iterations);
+    // GAMG builds the rigid-body modes from the coordinates once its block has a matrix (with
+    // 3 DoFs per node): after the split's set-up.
+    return reuse.solve(ksp, matrix.petsc(), b, x, tolerance, rebuild, [this] {
+      check_petsc(KSPSetUp(ksp), "KSPSetUp");
+      check_petsc(PCSetCoordinates(solid_pc, 3, PetscInt(coordinates.size() / 3), coordinates.data()), "PCSetCoordinates");
+    });
   }
 } // namespace heart::mechanics

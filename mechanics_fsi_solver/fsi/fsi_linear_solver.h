@@ -4,6 +4,7 @@
 #include "fluid_linear_solver.h"
 #include "fsi_interface.h"
 #include "newton_solver.h"
+#include "reused_preconditioner.h"
 
 #include <deal.II/base/point.h>
 
@@ -44,22 +45,18 @@ namespace heart::mechanics
     FsiLinearSolver(const FsiLinearSolver &) = delete;
     FsiLinearSolver &operator=(const FsiLinearSolver &) = delete;
 
-    /// Solves A x = b to the relative tolerance; the preconditioner is rebuilt when asked, when
-    /// a reused one fails, and when the last solve needed more than twice (plus 5) the
-    /// iterations of the first solve after the last rebuild. A solve that still fails throws,
-    /// naming the reason.
+    /// Solves A x = b to the relative tolerance, the preconditioner kept while it serves
+    /// (ReusedPreconditioner). Returns the GMRES iterations.
     unsigned int solve(const dealii::PETScWrappers::MPI::Vector &b, dealii::PETScWrappers::MPI::Vector &x,
                        double relative_tolerance, bool rebuild_preconditioner) override;
-    unsigned int n_preconditioner_setups() const override { return setups; }
+    unsigned int n_preconditioner_setups() const override { return reuse.setups(); }
 
   private:
     const CellMatrix   &matrix;
     KSP                 ksp = nullptr;
     IS                  fluid_rows = nullptr, solid_rows = nullptr;
     PC                  solid_pc = nullptr;
-    std::vector<double> coordinates;
-    unsigned int        setups           = 0;
-    unsigned int        fresh_iterations = 0; ///< of the first solve after the last rebuild
-    bool                stale            = false;
+    std::vector<double>  coordinates;
+    ReusedPreconditioner reuse;
   };
 } // namespace heart::mechanics

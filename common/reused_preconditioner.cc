@@ -1,0 +1,49 @@
+#include "reused_preconditioner.h"
+
+#include "cell_matrix.h"
+#include "errors.h"
+
+#include <sstream>
+
+namespace heart
+{
+  unsigned int ReusedPreconditioner::solve(KSP ksp, Mat matrix, const dealii::PETScWrappers::MPI::Vector &b,
+                                           dealii::PETScWrappers::MPI::Vector &x, double tolerance, bool rebuild,
+                                           const std::function<void()> &before_first_setup)
+  {
+    auto attempt = [&](bool fresh) {
+      const bool reuse = n_setups > 0 && !fresh;
+      check_petsc(KSPSetOperators(ksp, matrix, matrix), "KSPSetOperators");
+      check_petsc(KSPSetReusePreconditioner(ksp, reuse ? PETSC_TRUE : PETSC_FALSE), "KSPSetReusePreconditioner");
+      if (n_setups == 0 && before_first_setup)
+        before_first_setup();
+      n_setups += !reuse;
+      check_petsc(KSPSetTolerances(ksp, tolerance, 1e-300, PETSC_DEFAULT, reuse ? 200 : 1000), "KSPSetTolerances");
+      check_petsc(KSPSolve(ksp, b, x), "KSPSolve");
+      KSPConvergedReason reason;
+      check_petsc(KSPGetConvergedReason(ksp, &reason), "KSPGetConvergedReason");
+      return reason > 0;
+    };
+    rebuild                  = rebuild || stale;
+    const unsigned int built = n_setups;
+    if (!attempt(rebuild) && (rebuild || !attempt(true)))
+    {
+      KSPConvergedReason reason;
+      PetscInt           iterations;
+      PetscReal          norm;
+      check_petsc(KSPGetConvergedReason(ksp, &reason), "KSPGetConvergedReason");
+      check_petsc(KSPGetIterationNumber(ksp, &iterations), "KSPGetIterationNumber");
+      check_petsc(KSPGetResidualNorm(ksp, &norm), "KSPGetResidualNorm");
+      std::ostringstream why;
+      why << what << " did not converge to the relative tolerance " << tolerance << " (PETSc reason " << int(reason)
+          << ", " << iterations << " iterations, residual " << norm << ")";
+      throw RunError(why.str());
+    }
+    PetscInt iterations;
+    check_petsc(KSPGetIterationNumber(ksp, &iterations), "KSPGetIterationNumber");
+    if (n_setups != built)
+      fresh_iterations = unsigned(iterations);
+    stale = unsigned(iterations) > 2 * fresh_iterations + 5;
+    return unsigned(iterations);
+  }
+} // namespace heart
