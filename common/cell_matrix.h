@@ -41,9 +41,8 @@ namespace heart
     CellMatrix(const CellMatrix &) = delete;
     CellMatrix &operator=(const CellMatrix &) = delete;
 
-    /// The dense block of cell k (in the order of `cell_dofs`); every cell's is set in an assembly.
-    void set_cell(unsigned int k, const dealii::FullMatrix<double> &local) { set_cell(k, &local(0, 0)); }
-    /// The same from a row-major array.
+    /// The dense block of cell k (in the order of `cell_dofs`, row-major); every cell's is set
+    /// in an assembly.
     void set_cell(unsigned int k, const double *local) { set_cell(0, k, local); }
     /// Cell k of a segment.
     void set_cell(unsigned int segment, unsigned int k, const double *local);

@@ -34,8 +34,9 @@ namespace heart
                                           const dealii::IndexSet &relevant);
 
   /// A per-vertex frame (f0, s0, n0 fields of a case folder) at a point of a cell, given in the
-  /// cell's unit coordinates: the P1 interpolant, orthonormalised (interpolated unit vectors
-  /// are not unit). `cell` is the mesh (coarse) cell index.
+  /// cell's unit coordinates: the P1 interpolants of f0 and s0 with each vertex's vectors signed
+  /// as the nearest vertex's (fibres are axes: vertices may carry f or -f), orthonormalised,
+  /// n = f × s. `cell` is the mesh (coarse) cell index.
   std::array<dealii::Tensor<1, 3>, 3> interpolate_frame(const TetMesh &mesh, const std::array<PointField, 3> &frame,
                                                         std::size_t cell, const dealii::Point<3> &unit);
 

@@ -244,8 +244,9 @@ namespace heart
     return out;
   }
 
-  void check_conforming(const TetMesh &a, const std::string &a_source, const TetMesh &b,
-                        const std::string &b_source, unsigned int interface_id, double tol)
+  std::unordered_map<unsigned int, unsigned int> check_conforming(const TetMesh &a, const std::string &a_source,
+                                                                  const TetMesh &b, const std::string &b_source,
+                                                                  unsigned int interface_id, double tol)
   {
     // Vertices of the interface, hashed on a grid of cell size 4 tol, so that a match is
     // searched among the 27 neighbouring buckets only.
@@ -305,6 +306,7 @@ namespace heart
         throw InputError(names + ": the meshes do not conform on Σ: the triangle at " +
                          format_point(a.points[a.faces[f][0]]) + " of " + a_source +
                          " is not a triangle of " + b_source);
+    return a_to_b;
   }
 
   void write_msh(const TetMesh &mesh, const std::string &file)

@@ -68,8 +68,10 @@ namespace heart
 
   /// Checks that the faces tagged `interface_id` of the two meshes have the same vertices
   /// (within tol) and the same triangles. Throws InputError naming both files otherwise.
-  void check_conforming(const TetMesh &a, const std::string &a_source, const TetMesh &b,
-                        const std::string &b_source, unsigned int interface_id, double tol);
+  /// Returns each interface vertex of a with its twin in b.
+  std::unordered_map<unsigned int, unsigned int> check_conforming(const TetMesh &a, const std::string &a_source,
+                                                                  const TetMesh &b, const std::string &b_source,
+                                                                  unsigned int interface_id, double tol);
 
   /// A named per-vertex field with 1 or 3 components, stored vertex-major.
   struct PointField

@@ -331,6 +331,17 @@ namespace heart::mechanics
                          "with Mode = fsi the blood loads Σ: no pressure on it (nor Chamber pressures)");
       if (std::count(fluid.walls.begin(), fluid.walls.end(), tags::sigma) == 0)
         throw InputError(f, "Mechanics/Fluid/Wall boundaries", "", "with Mode = fsi, Σ (20) is the fluid's moving wall");
+      // What the FSI driver does not carry yet is refused, not ignored.
+      if (p.degree != 1)
+        throw InputError(f, "Mechanics/Element degree", std::to_string(p.degree),
+                         "Mode = fsi pairs the P1 fluid's vertices with the solid's: P1 only");
+      if (!fluid.mesh_motion.empty())
+        throw InputError(f, "Mechanics/Fluid/Mesh motion", fluid.mesh_motion, "with Mode = fsi, ale_solver moves the mesh");
+      if (!fluid.circulation_sections.empty())
+        throw InputError(f, "Mechanics/Fluid/Pressure boundaries", "p_in/p_out",
+                         "Mode = fsi does not couple circulation_solver yet");
+      if (!fluid.valves.names.empty())
+        throw InputError(f, "Mechanics/Fluid/Valves/Valves", "", "Mode = fsi does not carry the valves yet");
     }
 
     /// The case's solid mesh and its fields (fibres; c_buf where the case has a ring).

@@ -71,7 +71,8 @@ deal_ii_setup_target(preprocess_tests)
 target_compile_options(preprocess_tests PRIVATE -Wno-missing-braces)
 gtest_discover_tests(preprocess_tests PROPERTIES LABELS verification DISCOVERY_TIMEOUT 60)
 
-heart_gtest(mechanics_tests unit mechanics/test_material_laws.cc mechanics/test_longitudinal_shortening.cc)
+heart_gtest(mechanics_tests unit mechanics/test_material_laws.cc mechanics/test_longitudinal_shortening.cc
+            mechanics/test_fibre_frame.cc)
 target_link_libraries(mechanics_tests solid_mechanics)
 
 # ale_solver's lifting laws on one cell.

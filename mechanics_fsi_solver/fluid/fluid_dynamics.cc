@@ -258,17 +258,29 @@ namespace heart::mechanics
   double FluidDynamics::assemble_residual(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian,
                                           bool constrain)
   {
+    Timers::Scope scope(timers.section(assembly_timer(jacobian)));
     residual                   = 0;
-    const std::string inverted = add_cells(residual, jacobian, BlockPlacement());
+    const std::string inverted = add_cell_terms(residual, jacobian, BlockPlacement());
     return finish_assembly(residual, jacobian, dirichlet, constrain, "fluid", inverted, when());
   }
 
   std::string FluidDynamics::when() const { return "at t = " + std::to_string(time) + " s"; }
 
+  std::string FluidDynamics::assembly_timer(const CellMatrix *jacobian)
+  {
+    return jacobian ? "fluid assembly (residual + Jacobian)" : "fluid assembly (residual)";
+  }
+
   std::string FluidDynamics::add_cells(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian,
                                        const BlockPlacement &placement)
   {
-    Timers::Scope scope(timers.section(jacobian ? "fluid assembly (residual + Jacobian)" : "fluid assembly (residual)"));
+    Timers::Scope scope(timers.section(assembly_timer(jacobian)));
+    return add_cell_terms(residual, jacobian, placement);
+  }
+
+  std::string FluidDynamics::add_cell_terms(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian,
+                                            const BlockPlacement &placement)
+  {
     space.gather(old, gathered_old);
     space.gather(extrapolated, gathered_w);
     VmsLesElement::State  s;

@@ -122,6 +122,10 @@ namespace heart::mechanics
     /// DoF i (0..15) of cell k in the current iterate (plain array reads: the derived
     /// quantities run every step, and PETSc element access costs a ghost-form lookup each).
     double value(unsigned int k, unsigned int i) const { return gathered_u[positions[16 * k + i]]; }
+    /// add_cells without its timer (assemble_residual times the whole assembly).
+    std::string add_cell_terms(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian,
+                               const BlockPlacement &placement);
+    static std::string assembly_timer(const CellMatrix *jacobian);
     /// The residual with or without the Dirichlet rows zeroed.
     double assemble_residual(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian, bool constrain);
 

@@ -41,8 +41,8 @@ namespace heart::mechanics
     , fluid(space, fluid_parameters, context.timers)
     , solid(solid)
     , sigma(space, fluid.cell_dofs(), solid.displacement_space(), solid.cell_dofs(), solid.fixed_dofs(), tags::sigma,
-            context.scene.time_step)
-    , system(fluid, solid, sigma)
+            fluid.time_step())
+    , system(fluid, solid, sigma, context.timers)
     , jacobian(system.make_matrix())
     , linear(context.comm, jacobian, sigma, solid.owned_nodes(), p.coupling, velocity(fluid_parameters))
     , newton(system, jacobian, linear, system.system_vector(), settings(p), context.timers)

@@ -15,19 +15,6 @@ namespace heart::mechanics
 {
   namespace
   {
-    using Key = std::array<long long, 3>;
-    /// Conforming meshes share their interface vertices to round-off: 1 nm decides.
-    Key key(const Point3 &x) { return {std::llround(x[0] * 1e9), std::llround(x[1] * 1e9), std::llround(x[2] * 1e9)}; }
-
-    std::set<unsigned int> boundary_vertices(const TetMesh &mesh, unsigned int id)
-    {
-      std::set<unsigned int> out;
-      for (std::size_t f = 0; f < mesh.faces.size(); ++f)
-        if (mesh.face_ids[f] == id)
-          out.insert(mesh.faces[f].begin(), mesh.faces[f].end());
-      return out;
-    }
-
     /// The first DoF of every rank's contiguous owned range, checked against the counts.
     std::vector<PetscInt> starts(const dealii::IndexSet &owned, MPI_Comm comm, const char *block)
     {
@@ -74,24 +61,12 @@ namespace heart::mechanics
       return dealii::types::global_dof_index(row_start[r] + fluid_count[r] + g - solid_start[r]);
     };
 
-    // The twins, on the serial meshes every rank holds from the set-up.
-    const TetMesh          &fm = fluid.mesh().mesh(), &sm = solid.mesh().mesh();
-    std::map<Key, unsigned> solid_at;
-    for (const unsigned int v : boundary_vertices(sm, sigma))
-      solid_at[key(sm.points[v])] = v;
-    std::unordered_map<unsigned int, unsigned int> twin_of;
-    for (const unsigned int v : boundary_vertices(fm, sigma))
-    {
-      const auto it = solid_at.find(key(fm.points[v]));
-      if (it == solid_at.end())
-        throw InputError("fluid.msh and solid.msh do not conform at Σ (boundary id " + std::to_string(sigma) +
-                         "): the fluid vertex at " + position_text(dealii::Point<3>(fm.points[v][0], fm.points[v][1], fm.points[v][2])) +
-                         " has no solid vertex within 1 nm");
-      twin_of[v] = it->second;
-    }
+    // The twins, on the serial meshes every rank holds from the set-up; a case that does not
+    // conform at Σ is refused here, naming where.
+    const TetMesh &fm = fluid.mesh().mesh(), &sm = solid.mesh().mesh();
+    const std::unordered_map<unsigned int, unsigned int> twin_of =
+      check_conforming(fm, "fluid.msh", sm, "solid.msh", sigma, 1e-9);
     n_twins = twin_of.size();
-    if (n_twins == 0)
-      throw InputError("fluid.msh: no face carries the interface id " + std::to_string(sigma) + " (Σ)");
 
     // The twins' solid DoFs, from the ranks that own them: Σ only, at the set-up.
     std::set<unsigned int> twins;

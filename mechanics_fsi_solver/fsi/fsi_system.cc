@@ -6,10 +6,11 @@
 
 namespace heart::mechanics
 {
-  FsiSystem::FsiSystem(FluidDynamics &fluid, SolidMechanics &solid, const FsiInterface &sigma)
+  FsiSystem::FsiSystem(FluidDynamics &fluid, SolidMechanics &solid, const FsiInterface &sigma, Timers &timers)
     : fluid(fluid)
     , solid(solid)
     , sigma(sigma)
+    , timers(timers)
     , fixed(sigma.fixed_rows(fluid.dirichlet_dofs(), solid.fixed_dofs()))
   {
     fluid_part = fluid.solution_space().owned_vector();
@@ -36,13 +37,9 @@ namespace heart::mechanics
     residual                  = 0;
     const std::string fluid_rejected = fluid.add_cells(residual, jacobian, sigma.fluid_placement());
     const std::string solid_rejected = solid.add_cells(residual, jacobian, sigma.solid_placement());
-    // The condensed rows' diagonals are set by the end of the assembly (the Dirichlet rows).
-    if (jacobian)
-      for (unsigned int k = 0; k < sigma.condensed_rows().size(); ++k)
-      {
-        const double zero = 0;
-        jacobian->set_cell(2, k, &zero);
-      }
+    // The condensed rows' diagonals (segment 2) stay 0 until the end of the assembly makes
+    // them Dirichlet rows.
+    Timers::Scope     scope(timers.section("fsi assembly end (sums, Dirichlet rows)"));
     const std::string rejected = !fluid_rejected.empty() ? "fluid: " + fluid_rejected
                                  : solid_rejected.empty() ? std::string() : "solid: " + solid_rejected;
     return finish_assembly(residual, jacobian, fixed, true, "fsi", rejected, fluid.when());

@@ -5,6 +5,7 @@
 #include "fsi_interface.h"
 #include "newton_solver.h"
 #include "solid_mechanics.h"
+#include "timers.h"
 
 #include <deal.II/lac/petsc_vector.h>
 
@@ -21,7 +22,7 @@ namespace heart::mechanics
   class FsiSystem : public NonlinearBlock
   {
   public:
-    FsiSystem(FluidDynamics &fluid, SolidMechanics &solid, const FsiInterface &sigma);
+    FsiSystem(FluidDynamics &fluid, SolidMechanics &solid, const FsiInterface &sigma, Timers &timers);
 
     /// The system's matrix: the fluid's cells, the solid's, the condensed rows' diagonals.
     CellMatrix make_matrix() const;
@@ -41,6 +42,7 @@ namespace heart::mechanics
     FluidDynamics                     &fluid;
     SolidMechanics                    &solid;
     const FsiInterface                &sigma;
+    Timers                            &timers;
     std::vector<PetscInt>              fixed;
     dealii::PETScWrappers::MPI::Vector fluid_part, solid_part, at_fluid;
   };

@@ -373,18 +373,30 @@ namespace heart::mechanics
 
   double SolidMechanics::assemble(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian)
   {
+    Timers::Scope scope(timers.section(assembly_timer(jacobian)));
     residual = 0;
-    add_cells(residual, jacobian, BlockPlacement());
+    add_cell_terms(residual, jacobian, BlockPlacement());
     return finish_assembly(residual, jacobian, fixed, true, "mechanics", inverted, when());
   }
 
   std::string SolidMechanics::when() const { return "at load factor " + std::to_string(load); }
 
+  std::string SolidMechanics::assembly_timer(const CellMatrix *jacobian)
+  {
+    return jacobian ? "assembly (residual + tangent)" : "assembly (residual)";
+  }
+
   std::string SolidMechanics::add_cells(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian,
                                         const BlockPlacement &placement)
   {
+    Timers::Scope scope(timers.section(assembly_timer(jacobian)));
+    return add_cell_terms(residual, jacobian, placement);
+  }
+
+  std::string SolidMechanics::add_cell_terms(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian,
+                                             const BlockPlacement &placement)
+  {
     const bool with_tangent = jacobian != nullptr;
-    Timers::Scope scope(timers.section(with_tangent ? "assembly (residual + tangent)" : "assembly (residual)"));
     inverted.clear();
     reference.gather(ghosted, gathered_now);
     if (dt > 0)

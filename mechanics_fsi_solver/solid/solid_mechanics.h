@@ -180,6 +180,10 @@ namespace heart::mechanics
     /// ∫ (t I + (n - t) N⊗N) N_a N_b dA over a face, as a DoF matrix.
     dealii::FullMatrix<double> face_matrix(const ReferenceFace &face, double n, double t) const;
     void find_loaded_faces();
+    /// add_cells without its timer (assemble times the whole assembly).
+    std::string add_cell_terms(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian,
+                               const BlockPlacement &placement);
+    static std::string assembly_timer(const CellMatrix *jacobian);
 
     MPI_Comm                                             comm;
     SolidParameters                                      parameters;

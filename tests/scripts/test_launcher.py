@@ -347,7 +347,8 @@ class SolidDynamics(unittest.TestCase):
 class LandEllipsoid(unittest.TestCase):
     """Land et al. 2015 problems 2 and 3 at the CI size (P2, h = 2 mm): the scenes as shipped,
     on a coarse case. Measured (docs/mechanics.md): endocardial apex z -26.485 mm (problem 2)
-    and -15.785 mm (problem 3); the refinement is the long test land_refinement."""
+    and -14.646 mm (problem 3, with the fibres interpolated as axes; -15.785 before); the
+    refinement is the long test land_refinement."""
 
     def run_problem(self, tmp, config, name):
         case = tmp / "case"
@@ -369,7 +370,7 @@ class LandEllipsoid(unittest.TestCase):
             contracted = self.run_problem(tmp, "mechanics_land_p3.prm", "p3")
             # The fibres' tension lifts the apex above its reference position (-17 mm).
             self.assertGreater(contracted["endo_apex_z_mm"], -17.0)
-            self.assertAlmostEqual(contracted["endo_apex_z_mm"], -15.785, delta=0.05)
+            self.assertAlmostEqual(contracted["endo_apex_z_mm"], -14.646, delta=0.05)
 
 
 class Electromechanics(unittest.TestCase):
