@@ -170,21 +170,19 @@ namespace heart::mechanics
     velocity.set_time(t);
     motion.set_time(t);
     if (!p.mesh_motion.empty())
+    {
+      std::vector<dealii::Tensor<1, 3>> d(displacement.size());
       for (unsigned int k = 0; k < cells.size(); ++k)
         for (unsigned int v = 0; v < 4; ++v)
         {
           const dealii::Point<3> &X = reference[k][v];
-          dealii::Tensor<1, 3>    d, before;
           for (unsigned int c = 0; c < 3; ++c)
-          {
-            d[c]      = motion.value(X, c);
-            before[c] = displacement[4 * k + v][c];
-          }
-          if (!std::isfinite(d.norm()))
+            d[4 * k + v][c] = motion.value(X, c);
+          if (!std::isfinite(d[4 * k + v].norm()))
             bad_data = "Mechanics/Fluid/Mesh motion is not finite at " + position_text(X) + ", t = " + std::to_string(t) + " s";
-          displacement[4 * k + v]  = d;
-          mesh_velocity[4 * k + v] = (d - before) / p.element.dt;
         }
+      set_mesh_displacement(d);
+    }
     for (Constraint &c : constraints)
     {
       double value = 0;

@@ -56,8 +56,9 @@ namespace heart::mechanics
     /// Sets owned entries of the iterate (the interface velocities a monolithic FSI derives
     /// from the wall's displacement).
     void impose(const std::vector<PetscInt> &owned_dofs, const std::vector<double> &values);
-    /// d_ALE^{n+1} at each cell's vertices (cell k, vertex v at 4k + v), from ale_solver; also
-    /// u_ALE = (d_ALE^{n+1} - d_ALE^n) / Δt. Call it before begin_step.
+    /// d_ALE^{n+1} at each cell's vertices (cell k, vertex v at 4k + v): ale_solver's (call it
+    /// before begin_step), or the prescribed Mesh motion's (begin_step calls it); also
+    /// u_ALE = (d_ALE^{n+1} - d_ALE^n) / Δt.
     void set_mesh_displacement(const std::vector<dealii::Tensor<1, 3>> &d);
     /// The cells this rank assembles (in the order of cell_dofs()).
     const std::vector<dealii::DoFHandler<3>::active_cell_iterator> &local_cells() const { return cells; }

@@ -8,6 +8,9 @@
 
 #include <petscmat.h>
 
+#include <map>
+#include <unordered_map>
+#include <utility>
 #include <vector>
 
 namespace heart::mechanics
@@ -67,6 +70,21 @@ namespace heart::mechanics
     std::size_t n_interface_vertices() const { return n_twins; }
 
   private:
+    /// A twin's first displacement DoF (solid numbering) and whether it is clamped, by solid vertex.
+    using TwinDofs = std::unordered_map<unsigned int, std::pair<PetscInt, bool>>;
+    /// The blocks' row ranges on every rank, and this rank's rows.
+    void number_rows(const SimplexSpace &fluid, const SimplexSpace &solid);
+    static std::size_t              owner(const std::vector<PetscInt> &start, PetscInt g);
+    dealii::types::global_dof_index fluid_row(PetscInt g) const;
+    dealii::types::global_dof_index solid_row(PetscInt g) const;
+    static TwinDofs twin_dofs(const SimplexSpace &solid, const std::unordered_map<unsigned int, unsigned int> &twin_of,
+                              const std::vector<PetscInt> &solid_fixed);
+    /// The fluid's placement and its condensed DoFs; returns the owned Σ velocity DoFs' twins.
+    std::map<PetscInt, PetscInt> place_fluid_cells(const SimplexSpace                                  &fluid,
+                                                   const std::vector<dealii::types::global_dof_index> &cell_dofs,
+                                                   const std::unordered_map<unsigned int, unsigned int> &twin_of,
+                                                   const TwinDofs &solid_dof, double dt);
+
     PetscInt                                     first = 0, n_fluid = 0, n_solid = 0;
     dealii::IndexSet                             owned_rows;
     BlockPlacement                               fluid_place, solid_place;
