@@ -17,6 +17,24 @@ from support import (BUILD, CIRCULATION, LAUNCHER, SOURCE, TemporaryFolder, circ
 PYTHON = "/usr/bin/python3"
 
 
+def land_beam_builder(tmp):
+    """The Land beam's preprocessing scene at 0.5 mm (the shipped one is 0.15 mm), into tmp/beam."""
+    builder = (SOURCE / "configs" / "preprocess_land_beam.prm").read_text()
+    builder = re.sub(r"set Case folder\s*=.*", f"set Case folder = {tmp / 'beam'}", builder)
+    builder = re.sub(r"set Mesh size\s*=.*", "set Mesh size = 0.0005", builder)
+    return scene(tmp, builder, "beam.prm")
+
+
+def land_beam_scene(tmp, replacements=()):
+    """configs/mechanics_land_p1.prm on the 0.5 mm beam of land_beam_builder."""
+    text = (SOURCE / "configs" / "mechanics_land_p1.prm").read_text()
+    text = re.sub(r"set Folder\s*=.*", f"set Folder = {tmp / 'beam'}", text)
+    text = re.sub(r"set Preprocessing scene\s*=.*", f"set Preprocessing scene = {land_beam_builder(tmp)}", text)
+    for pattern, value in replacements:
+        text = text.replace(pattern, value)
+    return text
+
+
 def land_ellipsoid_builder(tmp, case, mesh_size):
     """A preprocessing scene writing the Land ellipsoid case to `case`."""
     return scene(tmp, "subsection Scene\n  set Name = build_case\n  set Participants = preprocess:1\nend\n"
@@ -100,21 +118,20 @@ class CaseFolder(unittest.TestCase):
 
 
 class LandBeam(unittest.TestCase):
-    """Land et al. 2015 problem 1 at the CI size (h = 0.5 mm, P2): the tip deflection near the
-    benchmark's 4.14-4.20 mm, and Newton converging quadratically."""
+    """Land et al. 2015 problem 1 as shipped (h = 0.15 mm, P2): the tip deflection inside the
+    benchmark's 4.14-4.20 mm."""
 
-    def test_tip_deflection_and_quadratic_newton(self):
+    def test_the_shipped_scene_gives_the_benchmark_answer(self):
         with TemporaryFolder() as tmp:
             # The scene names its case files relative to the repository.
             r = run([PYTHON, LAUNCHER, "run", SOURCE / "configs" / "mechanics_land_p1.prm"], tmp,
-                    timeout=600, cwd=SOURCE)
+                    timeout=900, cwd=SOURCE)
             self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
             out = tmp / "mechanics_land_p1"
             summary = json.loads((out / "summary.json").read_text())
-            # Coarse P2 with the κ = 1e6 Pa penalty is slightly stiff: 4.089 mm here, 4.130 mm at
-            # h = 0.25 mm (docs/mechanics.md).
-            self.assertGreater(summary["tip_z_mm"], 4.0)
-            self.assertLess(summary["tip_z_mm"], 4.2)
+            # 4.153 mm measured (docs/mechanics.md); 4.089 mm at h = 0.5 mm.
+            self.assertGreater(summary["tip_z_mm"], 4.14)
+            self.assertLess(summary["tip_z_mm"], 4.20)
             self.assertTrue((out / "displacement_0000.pvtu").is_file())
 
     def test_unloading_then_reloading_returns_to_the_case_geometry(self):
@@ -146,8 +163,8 @@ class LandBeam(unittest.TestCase):
         p A / (K_perp A_top + K_par A_tangential) = 1.6529e-5 m."""
         with TemporaryFolder() as tmp:
             springs = scene(tmp, "subsection Scene\n  set Name = robin\n  set Participants = mechanics:2\nend\n"
-                                 "subsection Case\n  set Folder = cases/land_beam\n"
-                                 "  set Preprocessing scene = configs/preprocess_land_beam.prm\nend\n"
+                                 f"subsection Case\n  set Folder = {tmp / 'beam'}\n"
+                                 f"  set Preprocessing scene = {land_beam_builder(tmp)}\nend\n"
                                  "subsection Mechanics\n  subsection Guccione\n    set c = 2e7\n    set a_ff = 1\n"
                                  "    set a_ss = 1\n    set a_nn = 1\n    set a_fs = 1\n    set a_fn = 1\n    set a_sn = 1\n"
                                  "    set kappa = 1e8\n  end\n  set Clamped boundaries =\n  set Robin boundaries = 1\n"
@@ -319,14 +336,13 @@ class SolidDynamics(unittest.TestCase):
         |z| = cos(2 pi / N) per step: the energy, a sum over the two bending modes of the
         square cross-section (equal periods), falls by cos(2 pi / N)^(2n) over n steps, and
         never grows."""
-        text = (SOURCE / "configs" / "mechanics_land_p1.prm").read_text().replace(
-            "set Name         = mechanics_land_p1", "set Name         = vibration").replace(
-            "set Element degree      = 2", "set Element degree      = 1").replace(
-            "set Pressure boundaries = 51:4", "set Pressure boundaries = 51:0.04").replace(
-            "set Load steps          = 20", "set Load steps          = 2")
-        text += ("subsection Time\n  set Time step = 1e-3\n  set End time  = 0.3\nend\n"
-                 "subsection Mechanics\n  set Mode = solid dynamics\n  set Loads in time steps = removed\nend\n")
         with TemporaryFolder() as tmp:
+            text = land_beam_scene(tmp, (("set Name         = mechanics_land_p1", "set Name         = vibration"),
+                                         ("set Element degree      = 2", "set Element degree      = 1"),
+                                         ("set Pressure boundaries = 51:4", "set Pressure boundaries = 51:0.04"),
+                                         ("set Load steps          = 20", "set Load steps          = 2")))
+            text += ("subsection Time\n  set Time step = 1e-3\n  set End time  = 0.3\nend\n"
+                     "subsection Mechanics\n  set Mode = solid dynamics\n  set Loads in time steps = removed\nend\n")
             r = run([PYTHON, LAUNCHER, "run", scene(tmp, text, "vibration.prm")], tmp, timeout=600, cwd=SOURCE)
             self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
             with open(tmp / "vibration" / "dynamics.csv") as f:
