@@ -7,6 +7,18 @@
 
 namespace heart
 {
+  KSP right_preconditioned_gmres(MPI_Comm comm, const std::string &prefix, Mat matrix)
+  {
+    KSP ksp;
+    check_petsc(KSPCreate(comm, &ksp), "KSPCreate");
+    check_petsc(KSPSetOptionsPrefix(ksp, prefix.c_str()), "KSPSetOptionsPrefix");
+    check_petsc(KSPSetType(ksp, KSPGMRES), "KSPSetType");
+    check_petsc(KSPGMRESSetRestart(ksp, 200), "KSPGMRESSetRestart");
+    check_petsc(KSPSetPCSide(ksp, PC_RIGHT), "KSPSetPCSide");
+    check_petsc(KSPSetOperators(ksp, matrix, matrix), "KSPSetOperators");
+    return ksp;
+  }
+
   unsigned int ReusedPreconditioner::solve(KSP ksp, Mat matrix, const dealii::PETScWrappers::MPI::Vector &b,
                                            dealii::PETScWrappers::MPI::Vector &x, double tolerance, bool rebuild,
                                            const std::function<void()> &before_first_setup)

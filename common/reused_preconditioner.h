@@ -9,6 +9,11 @@
 
 namespace heart
 {
+  /// GMRES (restart 200) on `matrix`, preconditioned from the right so that its tolerance is
+  /// on the true residual; its PETSc options carry `prefix`. The caller sets the
+  /// preconditioner and destroys the KSP.
+  KSP right_preconditioned_gmres(MPI_Comm comm, const std::string &prefix, Mat matrix);
+
   /// Solves with a KSP whose preconditioner is kept across solves while it serves: it is
   /// rebuilt when asked, when a reused one fails (then the solve is repeated), and when the
   /// last solve needed more than twice (plus 5) the iterations of the first solve after the

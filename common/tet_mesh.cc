@@ -244,20 +244,22 @@ namespace heart
     return out;
   }
 
+  std::vector<unsigned int> face_vertices(const TetMesh &mesh, unsigned int id)
+  {
+    std::set<unsigned int> v;
+    for (std::size_t f = 0; f < mesh.faces.size(); ++f)
+      if (mesh.face_ids[f] == id)
+        v.insert(mesh.faces[f].begin(), mesh.faces[f].end());
+    return {v.begin(), v.end()};
+  }
+
   std::unordered_map<unsigned int, unsigned int> check_conforming(const TetMesh &a, const std::string &a_source,
                                                                   const TetMesh &b, const std::string &b_source,
                                                                   unsigned int interface_id, double tol)
   {
     // Vertices of the interface, hashed on a grid of cell size 4 tol, so that a match is
     // searched among the 27 neighbouring buckets only.
-    auto interface_vertices = [interface_id](const TetMesh &m) {
-      std::set<unsigned int> v;
-      for (std::size_t f = 0; f < m.faces.size(); ++f)
-        if (m.face_ids[f] == interface_id)
-          v.insert(m.faces[f].begin(), m.faces[f].end());
-      return v;
-    };
-    const std::set<unsigned int> va = interface_vertices(a), vb = interface_vertices(b);
+    const std::vector<unsigned int> va = face_vertices(a, interface_id), vb = face_vertices(b, interface_id);
     const std::string            names = a_source + " and " + b_source;
     if (va.empty() || vb.empty())
       throw InputError(names + ": no face tagged " + std::to_string(interface_id) + " (Σ) in " +

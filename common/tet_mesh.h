@@ -58,6 +58,9 @@ namespace heart
   /// degenerate cell (with its index, position and quality), or a face that is not a cell face.
   void validate(const TetMesh &mesh, const std::string &source, const MeshRequirements &required);
 
+  /// The vertices of the faces tagged `id`, sorted.
+  std::vector<unsigned int> face_vertices(const TetMesh &mesh, unsigned int id);
+
   /// Every face of every cell, each as its sorted vertex triple.
   std::set<std::array<unsigned int, 3>> cell_faces(const TetMesh &mesh);
 

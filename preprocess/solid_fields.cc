@@ -13,16 +13,6 @@ namespace heart
   {
     double distance(const Point3 &a, const Point3 &b) { return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]); }
 
-    /// Vertices (of `mesh`) on faces with the given id.
-    std::vector<unsigned int> face_vertices(const TetMesh &mesh, unsigned int id)
-    {
-      std::set<unsigned int> v;
-      for (std::size_t f = 0; f < mesh.faces.size(); ++f)
-        if (mesh.face_ids[f] == id)
-          v.insert(mesh.faces[f].begin(), mesh.faces[f].end());
-      return {v.begin(), v.end()};
-    }
-
     /// Vertices of cells of one material.
     std::set<unsigned int> material_vertices(const TetMesh &mesh, unsigned int material)
     {

@@ -58,13 +58,7 @@ namespace heart::mechanics
     : matrix(matrix)
     , reuse("fluid: GMRES + block preconditioner")
   {
-    check_petsc(KSPCreate(comm, &ksp), "KSPCreate");
-    check_petsc(KSPSetOptionsPrefix(ksp, "fluid_"), "KSPSetOptionsPrefix");
-    check_petsc(KSPSetType(ksp, KSPGMRES), "KSPSetType");
-    check_petsc(KSPGMRESSetRestart(ksp, 200), "KSPGMRESSetRestart");
-    // The tolerance is then on the true residual, not the preconditioned one.
-    check_petsc(KSPSetPCSide(ksp, PC_RIGHT), "KSPSetPCSide");
-    check_petsc(KSPSetOperators(ksp, matrix.petsc(), matrix.petsc()), "KSPSetOperators");
+    ksp = right_preconditioned_gmres(comm, "fluid_", matrix.petsc());
     PC pc;
     check_petsc(KSPGetPC(ksp, &pc), "KSPGetPC");
     set_up_fluid_preconditioner(pc, "fluid_", velocity);

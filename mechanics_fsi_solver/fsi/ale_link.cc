@@ -2,22 +2,17 @@
 
 #include "fluid_domain.h"
 
-#include <cmath>
-#include <limits>
+#include <algorithm>
 #include <map>
-#include <set>
 
 namespace heart::mechanics
 {
   AleLink::AleLink(coupling::Coupling &coupling, const FluidDynamics &fluid, unsigned int sigma)
     : link(coupling)
   {
-    const SimplexSpace    &space = fluid.solution_space();
-    const TetMesh         &mesh  = space.mesh().mesh();
-    std::set<unsigned int> on_sigma;
-    for (std::size_t f = 0; f < mesh.faces.size(); ++f)
-      if (mesh.face_ids[f] == sigma)
-        on_sigma.insert(mesh.faces[f].begin(), mesh.faces[f].end());
+    const SimplexSpace             &space    = fluid.solution_space();
+    const TetMesh                  &mesh     = space.mesh().mesh();
+    const std::vector<unsigned int> on_sigma = face_vertices(mesh, sigma);
     // The vertices of this rank's cells (by mesh id), and the owned ones on Σ.
     std::map<unsigned int, std::pair<PetscInt, bool>> local; // id -> first DoF, owned
     for (const auto &cell : fluid.local_cells())
@@ -37,7 +32,7 @@ namespace heart::mechanics
       points.push_back({{x[0], x[1], x[2]}});
       owned.push_back(dof.second);
       ids.push_back(id);
-      if (dof.second && on_sigma.count(id))
+      if (dof.second && std::binary_search(on_sigma.begin(), on_sigma.end(), id))
       {
         wall_points.push_back(points.back());
         wall_ids.push_back(id);
@@ -47,14 +42,7 @@ namespace heart::mechanics
     for (const auto &cell : fluid.local_cells())
       for (unsigned int v = 0; v < 4; ++v)
         cell_vertex.push_back(position.at(mesh.cells[cell->id().get_coarse_cell_id()][v]));
-    double shortest = std::numeric_limits<double>::max();
-    for (const auto &c : mesh.cells)
-      for (unsigned int a = 0; a < 4; ++a)
-        for (unsigned int b = a + 1; b < 4; ++b)
-        {
-          const auto &p = mesh.points[c[a]], &q = mesh.points[c[b]];
-          shortest = std::min(shortest, std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]));
-        }
+    const double shortest = statistics(mesh).h_min;
     link.add_mesh("sigma", wall_points, std::vector<char>(wall_points.size(), 1), wall_ids, shortest);
     link.add_mesh("fluid", points, owned, ids, shortest);
     for (const auto &c : coupling::fluid_domain_channels())

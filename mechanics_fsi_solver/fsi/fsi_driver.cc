@@ -183,6 +183,13 @@ namespace heart::mechanics
     summary.add("solid_vertices", double(solid.n_vertices()));
     summary.add("largest_fluid_volume_change_m3", largest_change);
     summary.add("volume_balance_relative", largest_change > 0 ? largest_imbalance / largest_change : 0.0);
+    summarise_wave(summary);
+    if (p.wall_thickness > 0)
+      summarise_moens_korteweg(summary);
+  }
+
+  void FsiDriver::summarise_wave(Summary &summary) const
+  {
     // Arrival times: the first time each station's wall moves out by half of its largest value.
     // Only stations the wave has passed: their displacement has peaked before the end.
     std::vector<double> z, arrival;
@@ -216,16 +223,17 @@ namespace heart::mechanics
       if (stt > 0)
         summary.add("wave_speed_m_s", stz / stt);
     }
-    if (p.wall_thickness > 0)
-    {
-      // The wall's small-strain E and ν from its neo-Hookean μ and κ; Moens–Korteweg with the
-      // thin-wall correction 1 / (1 - ν²) (BENCHMARKS.md section 4).
-      const double mu = solid_p.aorta_mu, kappa = solid_p.aorta_kappa;
-      const double E = 9 * kappa * mu / (3 * kappa + mu), nu = (3 * kappa - 2 * mu) / (2 * (3 * kappa + mu));
-      summary.add("wall_E_Pa", E);
-      summary.add("wall_nu", nu);
-      summary.add("moens_korteweg_m_s",
-                  std::sqrt(E * p.wall_thickness / (2 * fluid.density() * p.tube_radius * (1 - nu * nu))));
-    }
+  }
+
+  void FsiDriver::summarise_moens_korteweg(Summary &summary) const
+  {
+    // The wall's small-strain E and ν from its neo-Hookean μ and κ; Moens–Korteweg with the
+    // thin-wall correction 1 / (1 - ν²) (docs/benchmarks.md section 4).
+    const double mu = solid_p.aorta_mu, kappa = solid_p.aorta_kappa;
+    const double E = 9 * kappa * mu / (3 * kappa + mu), nu = (3 * kappa - 2 * mu) / (2 * (3 * kappa + mu));
+    summary.add("wall_E_Pa", E);
+    summary.add("wall_nu", nu);
+    summary.add("moens_korteweg_m_s",
+                std::sqrt(E * p.wall_thickness / (2 * fluid.density() * p.tube_radius * (1 - nu * nu))));
   }
 } // namespace heart::mechanics

@@ -40,9 +40,12 @@ namespace heart::mechanics
     void         open_time_series();
     void         write_row(double t, unsigned int newton, unsigned int gmres, double seconds);
     void         write_fields(double t, unsigned int index);
+    void summarise(Summary &summary, long steps, unsigned long newton, unsigned long gmres) const;
     /// The wave's arrival at each station (when its radial displacement first reaches half of
     /// its largest value) and the speed of the least-squares line through them.
-    void summarise(Summary &summary, long steps, unsigned long newton, unsigned long gmres) const;
+    void summarise_wave(Summary &summary) const;
+    /// The wall's E and ν and the Moens–Korteweg speed they give.
+    void summarise_moens_korteweg(Summary &summary) const;
 
     RunContext                        &context;
     FsiParameters                      p;

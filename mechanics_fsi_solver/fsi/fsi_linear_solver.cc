@@ -26,12 +26,7 @@ namespace heart::mechanics
   {
     for (const auto &x : solid_nodes)
       coordinates.insert(coordinates.end(), {x[0], x[1], x[2]});
-    check_petsc(KSPCreate(comm, &ksp), "KSPCreate");
-    check_petsc(KSPSetOptionsPrefix(ksp, "fsi_"), "KSPSetOptionsPrefix");
-    check_petsc(KSPSetType(ksp, KSPGMRES), "KSPSetType");
-    check_petsc(KSPGMRESSetRestart(ksp, 200), "KSPGMRESSetRestart");
-    check_petsc(KSPSetPCSide(ksp, PC_RIGHT), "KSPSetPCSide");
-    check_petsc(KSPSetOperators(ksp, matrix.petsc(), matrix.petsc()), "KSPSetOperators");
+    ksp = right_preconditioned_gmres(comm, "fsi_", matrix.petsc());
     check_petsc(ISCreateStride(comm, sigma.n_fluid_rows(), sigma.first_row(), 1, &fluid_rows), "ISCreateStride");
     check_petsc(ISCreateStride(comm, sigma.n_solid_rows(), sigma.first_row() + sigma.n_fluid_rows(), 1, &solid_rows),
                 "ISCreateStride");

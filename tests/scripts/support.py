@@ -1,6 +1,7 @@
 """Paths and helpers shared by the command-line and launcher tests."""
 
 import os
+import signal
 import subprocess
 import tempfile
 from pathlib import Path
@@ -9,6 +10,15 @@ SOURCE = Path(os.environ.get("HEART_SOURCE_DIR", Path(__file__).resolve().parent
 BUILD = Path(os.environ.get("HEART_BUILD_DIR", SOURCE / "build"))
 CIRCULATION = BUILD / "bin" / "circulation_solver"
 LAUNCHER = SOURCE / "scripts" / "launcher.py"
+
+
+def _stop(signum, frame):
+    """ctest and a user's kill send SIGTERM: unwinding runs every TemporaryFolder's cleanup (and
+    subprocess.run kills its child) instead of leaving folders behind."""
+    raise SystemExit(128 + signum)
+
+
+signal.signal(signal.SIGTERM, _stop)
 
 
 def environment(output_root):

@@ -5,7 +5,6 @@ volume change is the net inflow; Newton converges in every step; each program re
 recorded inputs alone. And an FSI scene that lacks ale_solver, or loads Σ with a pressure, is
 refused before the run, naming the key."""
 
-import csv
 import json
 import math
 import subprocess
@@ -13,11 +12,7 @@ import unittest
 
 from support import BUILD, LAUNCHER, TemporaryFolder, environment, run
 from test_fluid import PYTHON, shipped_builder, shipped_scene
-
-
-def rows(path):
-    with open(path) as f:
-        return [{k.split(" ")[0]: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+from test_valves import rows
 
 
 def lame_radial_displacement(p, r_i, r_o, E, nu):
