@@ -141,6 +141,8 @@ namespace heart::ale
     p.moving        = parse_ids(prm.get("Moving boundaries"), f, key + "Moving boundaries");
     p.fixed         = prm.get("Fixed boundaries").empty() ? std::vector<unsigned int>()
                                                           : parse_ids(prm.get("Fixed boundaries"), f, key + "Fixed boundaries");
+    scene.require_boundaries(true, p.moving, key + "Moving boundaries");
+    scene.require_boundaries(true, p.fixed, key + "Fixed boundaries");
     for (const unsigned int id : p.moving)
       if (std::count(p.fixed.begin(), p.fixed.end(), id))
         throw InputError(f, key + "Fixed boundaries", prm.get("Fixed boundaries"),

@@ -31,6 +31,7 @@ namespace heart::ale
     {
       if (scene.case_folder.empty())
         throw InputError(scene.file, "Case/Folder", "", "ale_solver needs a case folder with a fluid mesh");
+      scene.require_case_mesh(true, "Case/Folder", scene.case_folder);
       p = AleParameters::parse(prm, scene);
     }
 

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -119,6 +120,113 @@ namespace heart
       }
   }
 
+  namespace
+  {
+    /// The ids of the manifest's `"<mesh>": {... "<list>": [1, 20] ...}`; none if it has no such mesh.
+    std::set<unsigned int> manifest_tags(const std::string &manifest, const std::string &mesh, const std::string &list)
+    {
+      std::smatch section, tags;
+      std::set<unsigned int> ids;
+      if (std::regex_search(manifest, section, std::regex("\"" + mesh + "\"\\s*:\\s*\\{([^}]*)\\}")))
+      {
+        const std::string body = section[1].str();
+        if (std::regex_search(body, tags, std::regex("\"" + list + "\"\\s*:\\s*\\[([^\\]]*)\\]")))
+          for (const auto &item : split_list(tags[1].str()))
+            ids.insert(unsigned(std::stoul(item)));
+      }
+      return ids;
+    }
+
+    std::string id_list(const std::set<unsigned int> &ids)
+    {
+      std::string out;
+      for (unsigned int id : ids)
+        out += (out.empty() ? "" : ", ") + std::to_string(id);
+      return out.empty() ? "none" : out;
+    }
+  } // namespace
+
+  CaseContents check_case_folder(const std::string &scene_file, const std::string &folder, const std::string &builder)
+  {
+    namespace fs = std::filesystem;
+    CaseContents contents;
+    if (folder.empty())
+      return contents;
+    if (!fs::is_directory(folder))
+    {
+      if (builder.empty())
+        throw InputError(scene_file, "Case/Folder", folder,
+                         "the folder does not exist, and no Case/Preprocessing scene builds it");
+      return contents; // the launcher builds it before any program starts
+    }
+    std::ifstream in(folder + "/manifest.json");
+    if (!in)
+      throw InputError(scene_file, "Case/Folder", folder,
+                       "has no readable manifest.json, so it is not a case folder (preprocess builds one)");
+    std::ostringstream text;
+    text << in.rdbuf();
+    const std::string manifest = text.str();
+    // Folders written before the format was recorded are format 1.
+    std::smatch format;
+    const int   version = std::regex_search(manifest, format, std::regex("\"format\"\\s*:\\s*([0-9]+)"))
+                            ? std::stoi(format[1])
+                            : 1;
+    if (version != case_folder_format)
+      throw InputError(scene_file, "Case/Folder", folder,
+                       "was built by another version of preprocess (format " + std::to_string(version) +
+                         ", this build reads " + std::to_string(case_folder_format) + "): rebuild it" +
+                         (builder.empty() ? " with preprocess" : " (./heart run rebuilds it with " + builder + ")"));
+    static const std::regex listed("\"([A-Za-z0-9_.-]+\\.(msh|vtu|h5|csv))\"");
+    for (std::sregex_iterator file(manifest.begin(), manifest.end(), listed), end; file != end; ++file)
+    {
+      const std::string path = folder + "/" + (*file)[1].str();
+      if (!std::ifstream(path))
+        throw InputError(scene_file, "Case/Folder", folder,
+                         "misses " + (*file)[1].str() + " (or cannot read it), which its manifest.json lists");
+    }
+    contents.known            = true;
+    contents.solid            = manifest.find("\"solid\":") != std::string::npos;
+    contents.fluid            = manifest.find("\"fluid\":") != std::string::npos;
+    contents.solid_boundaries = manifest_tags(manifest, "solid", "boundary_tags");
+    contents.fluid_boundaries = manifest_tags(manifest, "fluid", "boundary_tags");
+    return contents;
+  }
+
+  void SceneSettings::require_case_mesh(bool fluid, const std::string &key, const std::string &value) const
+  {
+    if (case_contents.known && !(fluid ? case_contents.fluid : case_contents.solid))
+      throw InputError(file, key, value,
+                       "needs a " + std::string(fluid ? "fluid" : "solid") + " mesh, and the case folder " +
+                         case_folder + " has none");
+  }
+
+  void SceneSettings::require_boundaries(bool fluid, const std::vector<unsigned int> &ids, const std::string &key) const
+  {
+    if (ids.empty())
+      return;
+    std::string value;
+    for (unsigned int id : ids)
+      value += (value.empty() ? "" : ", ") + std::to_string(id);
+    require_case_mesh(fluid, key, value);
+    const std::set<unsigned int> &tags = fluid ? case_contents.fluid_boundaries : case_contents.solid_boundaries;
+    for (unsigned int id : ids)
+      if (case_contents.known && !tags.count(id))
+        throw InputError(file, key, value,
+                         "no face of the case's " + std::string(fluid ? "fluid" : "solid") + " mesh has the tag " +
+                           std::to_string(id) + " (its boundary tags: " + id_list(tags) + "; " + case_folder +
+                           "/manifest.json)");
+  }
+
+  void check_scene_name(const std::string &scene_file, const std::string &name)
+  {
+    const bool plain = !name.empty() && name != "." && name != ".." &&
+                       name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-.") ==
+                         std::string::npos;
+    if (!plain)
+      throw InputError(scene_file, "Scene/Name", name,
+                       "a scene name is a plain folder name (letters, digits, '_', '-', '.'; not '..')");
+  }
+
   void SceneSettings::declare(dealii::ParameterHandler &prm,
                               const std::string        &default_participants)
   {
@@ -209,6 +317,7 @@ namespace heart
       name = std::filesystem::path(scene_file).stem().string();
     const std::string list = prm.get("Participants");
     prm.leave_subsection();
+    check_scene_name(scene_file, name);
 
     participants.clear();
     for (const auto &item : split_list(list))
@@ -262,6 +371,7 @@ namespace heart
       throw InputError(scene_file, "Case/Preprocessing scene", case_scene, "the file does not exist");
     if (!case_scene.empty() && case_folder.empty())
       throw InputError(scene_file, "Case/Folder", "", "a preprocessing scene needs the folder it writes");
+    case_contents = check_case_folder(scene_file, case_folder, case_scene);
     prm.enter_subsection("Coupling");
     deadline         = prm.get_double("Deadline");
     failure_grace    = prm.get_double("Failure grace");

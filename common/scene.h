@@ -4,6 +4,7 @@
 
 #include <deal.II/base/parameter_handler.h>
 
+#include <set>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,27 @@ namespace heart
   /// the key and the value otherwise.
   void check_function(const std::string &expression, unsigned int components, bool of_space, const std::string &file,
                       const std::string &key);
+
+  /// Version of the case-folder layout (docs/geometry.md). preprocess writes it into
+  /// manifest.json; a folder of another version is refused, not misread.
+  constexpr int case_folder_format = 2;
+
+  /// What a case folder holds, from its manifest.json: what a scene may refer to.
+  struct CaseContents
+  {
+    bool                   known = false; ///< false while the folder is still to be built
+    bool                   solid = false, fluid = false;
+    std::set<unsigned int> solid_boundaries, fluid_boundaries;
+  };
+
+  /// A scene's case folder, before any long work: it exists (or `builder`, the scene's
+  /// preprocessing scene, will build it), it has the current format, and every file its
+  /// manifest lists is there. An InputError naming the scene file and Case/Folder otherwise.
+  CaseContents check_case_folder(const std::string &scene_file, const std::string &folder, const std::string &builder);
+
+  /// A scene name is a folder name under the output root: letters, digits, '_', '-' and '.',
+  /// and not '.' or '..'. An InputError naming Scene/Name otherwise.
+  void check_scene_name(const std::string &scene_file, const std::string &name);
 
   /// One entry of a scene's participant list: which program, on how many ranks.
   struct Participant
@@ -77,6 +99,14 @@ namespace heart
     void parse(dealii::ParameterHandler &prm, const std::string &scene_file);
 
     bool names_participant(const std::string &participant) const;
+
+    /// What the case folder holds (known once it is built).
+    CaseContents case_contents;
+    /// An InputError naming `key` and `value` unless the case folder has a solid (or fluid)
+    /// mesh. Passes while the folder is still to be built.
+    void require_case_mesh(bool fluid, const std::string &key, const std::string &value) const;
+    /// The same, and a face of that mesh with each of `ids`.
+    void require_boundaries(bool fluid, const std::vector<unsigned int> &ids, const std::string &key) const;
   };
 
   /// Parses a scene file strictly: an unknown key or subsection is an error naming it.

@@ -95,6 +95,25 @@ namespace heart
     return dot(sub(mesh.points[c[1]], o), cross(sub(mesh.points[c[2]], o), sub(mesh.points[c[3]], o))) / 6.0;
   }
 
+  bool contains(const TetMesh &mesh, const Point3 &x, double tolerance)
+  {
+    for (const auto &c : mesh.cells)
+    {
+      // The barycentric coordinates of x are the volumes of the tetrahedra with x in place of
+      // each vertex, over the cell's volume.
+      const Point3 &a = mesh.points[c[0]], &b = mesh.points[c[1]], &d = mesh.points[c[2]], &e = mesh.points[c[3]];
+      const double volume = dot(sub(b, a), cross(sub(d, a), sub(e, a)));
+      if (volume == 0)
+        continue;
+      const double l1 = dot(sub(x, a), cross(sub(d, a), sub(e, a))) / volume;
+      const double l2 = dot(sub(b, a), cross(sub(x, a), sub(e, a))) / volume;
+      const double l3 = dot(sub(b, a), cross(sub(d, a), sub(x, a))) / volume;
+      if (std::min({l1, l2, l3, 1 - l1 - l2 - l3}) >= -tolerance)
+        return true;
+    }
+    return false;
+  }
+
   double mean_ratio(const TetMesh &mesh, std::size_t cell)
   {
     const double volume = signed_volume(mesh, cell);

@@ -43,6 +43,9 @@ namespace heart
   /// Mean-ratio quality 12 (3V)^(2/3) / Σ l_e² (Liu & Joe 1994): 1 for the regular tetrahedron.
   double         mean_ratio(const TetMesh &mesh, std::size_t cell);
   MeshStatistics statistics(const TetMesh &mesh);
+  /// Whether x lies in a cell of the mesh, up to `tolerance` of a cell's size (a point on the
+  /// faceted surface of a curved boundary counts). A scan of every cell: for set-up checks.
+  bool contains(const TetMesh &mesh, const Point3 &x, double tolerance = 1e-6);
   /// One table row in the paper's Table 1 format (lengths printed in mm).
   std::string    statistics_row(const std::string &name, const MeshStatistics &s);
   std::string    statistics_header();

@@ -149,6 +149,7 @@ namespace heart::coupling
     Handshake mine;
     mine.participant = settings.participant;
     mine.scene_hash  = hash_file(settings.scene_file);
+    mine.scene_file  = settings.scene_file;
     mine.time_step   = settings.time_step;
     mine.start_time  = settings.start_time;
     mine.n_steps     = settings.n_steps;

@@ -34,6 +34,7 @@ namespace heart::coupling
     for (const auto &c : channels)
       s << c.name << "\t" << c.mesh << "\t" << c.components << "\t" << c.producer << "\t"
         << c.consumer << "\t" << c.phase << "\n";
+    s << scene_file << "\n";
     return s.str();
   }
 
@@ -62,6 +63,7 @@ namespace heart::coupling
         c.components = unsigned(std::stoul(components));
         h.channels.push_back(c);
       }
+    std::getline(s, h.scene_file);
     return h;
   }
 
@@ -80,6 +82,8 @@ namespace heart::coupling
     };
     item("protocol version", protocol_version, theirs.protocol_version);
     item("scene hash", scene_hash, theirs.scene_hash);
+    if (scene_hash != theirs.scene_hash)
+      item("scene file", scene_file, theirs.scene_file);
     item("time step [s]", time_step, theirs.time_step);
     item("start time [s]", start_time, theirs.start_time);
     item("number of steps", n_steps, theirs.n_steps);

@@ -31,6 +31,7 @@ namespace heart::coupling
     double                   time_step = 0, start_time = 0;
     long                     n_steps = 0;
     std::vector<ChannelSpec> channels;
+    std::string              scene_file; ///< named when the scene hashes differ
 
     std::string      serialize() const;
     static Handshake parse(const std::string &text);

@@ -229,6 +229,8 @@ namespace heart::ep
       from_case = prm.get("Mesh") == "case";
       if (from_case && scene.case_folder.empty())
         throw InputError(f, "Case/Folder", "", "Electrophysiology/Mesh = case needs the case folder");
+      if (from_case)
+        scene.require_case_mesh(false, "Electrophysiology/Mesh", "case");
       case_folder = scene.case_folder;
       stimulus.points.clear();
       if (prm.get("Stimulus points") == "case")
@@ -310,8 +312,10 @@ namespace heart::ep
         throw InputError(f, "Time/Time step", std::to_string(scene.time_step),
                          "must divide the beat (" + std::to_string(protocol.bcl) + " ms)");
       probes.clear();
-      for (const auto &text : dealii::Utilities::split_string_list(prm.get("Probes"), ';'))
+      probe_texts = dealii::Utilities::split_string_list(prm.get("Probes"), ';');
+      for (const auto &text : probe_texts)
         probes.push_back(parse_point(text, f, "Electrophysiology/Probes"));
+      scene_path = f;
       probe_names = dealii::Utilities::split_string_list(prm.get("Probe names"), ',');
       if (probe_names.size() != probes.size())
         throw InputError(f, "Electrophysiology/Probe names", prm.get("Probe names"),
@@ -345,7 +349,8 @@ namespace heart::ep
     double                mesh_size = 5e-4, threshold = 0, repolarisation_threshold = -70;
     Stimulus           stimulus;
     std::vector<Point<3>> probes;
-    std::vector<std::string> probe_names;
+    std::vector<std::string> probe_names, probe_texts;
+    std::string              scene_path;
     std::vector<long>     probe_nodes;
     bool                  single_cell = false, field_output = true, from_case = false;
     std::string           displacement_expression; ///< empty: no displacement field
@@ -485,7 +490,8 @@ namespace heart::ep
           local[k] = -1;
         // A node lies within half a cell diagonal of any point of the slab.
         if (best.distance > std::sqrt(3.0) * mesh_size)
-          throw InputError("Electrophysiology/Probes: point " + probe_names[k] + " lies outside the mesh");
+          throw InputError(scene_path, "Electrophysiology/Probes", probe_texts[k],
+                           "the probe '" + probe_names[k] + "' lies outside the slab");
       }
     return local;
   }

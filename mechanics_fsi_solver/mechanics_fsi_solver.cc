@@ -212,6 +212,7 @@ namespace heart::mechanics
       if (scene.case_folder.empty())
         throw InputError(f, "Case/Folder", "", "mechanics needs a case folder (docs/geometry.md)");
       folder   = scene.case_folder;
+      scene_file = scene.file;
       p.degree = prm.get_integer("Element degree");
       prm.enter_subsection("Guccione");
       p.guccione = {prm.get_double("c"),    prm.get_double("a_ff"), prm.get_double("a_ss"), prm.get_double("a_nn"),
@@ -310,6 +311,7 @@ namespace heart::mechanics
         if (!scene.implicit("circulation", "mechanics"))
           throw InputError(f, key, "circulation", "needs Coupling/Implicit pairs = circulation:mechanics");
       }
+      check_case_tags(prm, scene);
     }
 
     void run(RunContext &context) override;
@@ -319,6 +321,37 @@ namespace heart::mechanics
     void run_fsi(RunContext &context) const;
 
   private:
+    /// The meshes and boundary tags the scene refers to are in the case folder (its manifest).
+    void check_case_tags(dealii::ParameterHandler &prm, const SceneSettings &scene) const
+    {
+      const std::string mode = prm.get("Mode");
+      if (!fluid_only)
+      {
+        scene.require_case_mesh(false, "Mechanics/Mode", mode);
+        std::vector<unsigned int> loaded;
+        for (const auto &[id, pressure] : p.pressure)
+          loaded.push_back(id);
+        scene.require_boundaries(false, p.clamped, "Mechanics/Clamped boundaries");
+        scene.require_boundaries(false, loaded, "Mechanics/Pressure boundaries");
+        scene.require_boundaries(false, p.robin, "Mechanics/Robin boundaries");
+        if (cavity >= 0)
+          scene.require_boundaries(false, {unsigned(cavity)}, "Mechanics/Cavity boundary");
+      }
+      if (fluid_only || monolithic)
+      {
+        const std::string key = "Mechanics/Fluid/";
+        scene.require_case_mesh(true, "Mechanics/Mode", mode);
+        std::vector<unsigned int> sections;
+        for (const auto &[id, expression] : fluid.pressure_boundaries)
+          sections.push_back(id);
+        scene.require_boundaries(true, fluid.walls, key + "Wall boundaries");
+        scene.require_boundaries(true, fluid.velocity_boundaries, key + "Velocity boundaries");
+        scene.require_boundaries(true, sections, key + "Pressure boundaries");
+        if (fluid.force_boundary >= 0)
+          scene.require_boundaries(true, {unsigned(fluid.force_boundary)}, key + "Force boundary");
+      }
+    }
+
     /// Mode = fsi: the FSI settings, and the loads that Σ's fluid replaces must be absent.
     void check_fsi(dealii::ParameterHandler &prm, const SceneSettings &scene)
     {
@@ -368,7 +401,7 @@ namespace heart::mechanics
     std::vector<double> tension_at(const SolidMechanics &solid, dealii::FunctionParser<3> &f, double t) const;
 
     SolidParameters          p;
-    std::string              folder;
+    std::string              folder, scene_file;
     std::vector<Point<3>>    points;
     std::vector<std::string> names;
     bool                     midline = false;
@@ -410,6 +443,16 @@ namespace heart::mechanics
     for (const auto &[id, pressure] : p.pressure)
       if (std::count(c.mesh.face_ids.begin(), c.mesh.face_ids.end(), id) == 0)
         throw InputError(file + ": no face has the boundary id " + std::to_string(id) + " of Mechanics/Pressure boundaries");
+    // Before the run's long work. With unloading the points refer to the unloaded geometry,
+    // which only the unloading gives: they are located after it.
+    for (std::size_t k = 0; k < points.size() && unloading_iterations == 0; ++k)
+      if (!contains(c.mesh, Point3{{points[k][0], points[k][1], points[k][2]}}))
+      {
+        std::ostringstream point;
+        point << points[k][0] << "," << points[k][1] << "," << points[k][2];
+        throw InputError(scene_file, "Mechanics/Output points", point.str(),
+                         "the point '" + names[k] + "' lies outside the solid mesh of " + folder);
+      }
     return c;
   }
 

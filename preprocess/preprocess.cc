@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <set>
 #include <sstream>
 
 namespace heart::preprocessing
@@ -234,6 +235,8 @@ namespace heart::preprocessing
   private:
     Geometry        build(RunContext &context) const;
     MeshRequirements requirements(bool solid) const;
+    /// A user mesh as read: valid cells, and every subdomain tag a solid or a fluid one.
+    void check_user_mesh(const TetMesh &mesh, const std::string &file) const;
     void            write_case(RunContext &context, const Geometry &g, const TetMesh &solid, const TetMesh &fluid,
                                const SolidFields &solid_fields, const std::vector<ValveSurface> &valves,
                                Summary &summary) const;
@@ -277,6 +280,7 @@ namespace heart::preprocessing
         continue;
       TetMesh m = read_mesh(file, tag_map, tag_array);
       m.scale(user_scale);
+      check_user_mesh(m, file);
       const unsigned int offset = g.mesh.points.size();
       g.mesh.points.insert(g.mesh.points.end(), m.points.begin(), m.points.end());
       for (auto c : m.cells)
@@ -293,6 +297,19 @@ namespace heart::preprocessing
       g.mesh.face_ids.insert(g.mesh.face_ids.end(), m.face_ids.begin(), m.face_ids.end());
     }
     return g;
+  }
+
+  void Preprocess::check_user_mesh(const TetMesh &mesh, const std::string &file) const
+  {
+    // Before the meshes are merged and split by tag: a bad index or an unmapped tag would
+    // otherwise be lost (or read past the end) in the split.
+    validate(mesh, file, {});
+    for (std::size_t c = 0; c < mesh.cells.size(); ++c)
+      if (!tags::is_solid(mesh.materials[c]) && !tags::is_fluid(mesh.materials[c]))
+        throw InputError(file + ": cell " + std::to_string(c) + " has subdomain tag " +
+                         std::to_string(mesh.materials[c]) +
+                         ", neither solid (1-4) nor fluid (11-14, common/mesh_tags.h): map it with "
+                         "Geometry/User meshes/Tag map, e.g. '" + std::to_string(mesh.materials[c]) + ":1'");
   }
 
   MeshRequirements Preprocess::requirements(bool solid) const
@@ -388,6 +405,23 @@ namespace heart::preprocessing
     MPI_Barrier(context.comm);
   }
 
+  namespace
+  {
+    /// The manifest's "boundary_tags" and "subdomain_tags" of a mesh: what scenes may refer to
+    /// (SceneSettings::require_boundaries checks them before a run).
+    std::string tag_lists(const TetMesh &mesh)
+    {
+      auto list = [](const std::vector<unsigned int> &tags) {
+        const std::set<unsigned int> distinct(tags.begin(), tags.end());
+        std::string                  out;
+        for (unsigned int t : distinct)
+          out += (out.empty() ? "" : ", ") + std::to_string(t);
+        return "[" + out + "]";
+      };
+      return "\"boundary_tags\": " + list(mesh.face_ids) + ", \"subdomain_tags\": " + list(mesh.materials);
+    }
+  } // namespace
+
   void Preprocess::write_case(RunContext &context, const Geometry &g, const TetMesh &solid, const TetMesh &fluid,
                               const SolidFields &sf, const std::vector<ValveSurface> &valves, Summary &summary) const
   {
@@ -395,7 +429,8 @@ namespace heart::preprocessing
     std::filesystem::create_directories(folder);
     std::ostringstream manifest;
     manifest.precision(9);
-    manifest << "{\n  \"case\": \"" << kind << "\",\n  \"units\": \"m\",\n  \"tags\": \"common/mesh_tags.h\",\n";
+    manifest << "{\n  \"format\": " << case_folder_format << ",\n  \"case\": \"" << kind
+             << "\",\n  \"units\": \"m\",\n  \"tags\": \"common/mesh_tags.h\",\n";
     if (!solid.cells.empty())
     {
       write_msh(solid, folder + "/solid.msh");
@@ -405,7 +440,7 @@ namespace heart::preprocessing
                << "\"vertices\": " << solid.points.size() << ", \"field_names\": [";
       for (std::size_t i = 0; i < sf.fields.size(); ++i)
         manifest << (i ? ", " : "") << "\"" << sf.fields[i].name << "\"";
-      manifest << "]},\n";
+      manifest << "], " << tag_lists(solid) << "},\n";
       // The cavity volume from the endocardial boundary integral (the base closed by a fan).
       if (kind == "ventricle" || kind == "land ellipsoid")
       {
@@ -418,7 +453,8 @@ namespace heart::preprocessing
     {
       write_msh(fluid, folder + "/fluid.msh");
       write_vtu(fluid, folder + "/fluid.vtu");
-      manifest << "  \"fluid\": {\"mesh\": \"fluid.msh\", \"view\": \"fluid.vtu\", \"vertices\": " << fluid.points.size() << "},\n";
+      manifest << "  \"fluid\": {\"mesh\": \"fluid.msh\", \"view\": \"fluid.vtu\", \"vertices\": " << fluid.points.size()
+               << ", " << tag_lists(fluid) << "},\n";
       for (unsigned int m : {tags::fluid_lv, tags::fluid_la, tags::fluid_aa, tags::fluid_ring})
       {
         double volume = 0;

@@ -1,9 +1,12 @@
 #!/usr/bin/env python3
 """Niederer 2011 work-precision ladder: runs configs/ep_niederer.prm over element degree, mesh
 size and time step, and writes output/bench/ep.csv and ep.png (|P8 - P8_reference| against wall
-time). The reference is the P2 run at the smallest mesh size and time step of the ladder.
-Usage: bench_ep.py [quick|full]; quick takes a few minutes, full is the grid of docs/benchmarks.md section 1
-(dx 0.5, 0.2, 0.1 mm x dt 0.05, 0.01, 0.005 ms, P1 and P2: hours on two cores)."""
+time). The reference is P1 at dx 0.1 mm and dt 0.005 ms (the benchmark's finest) when the ladder
+has it, else its finest run.
+Usage: bench_ep.py [quick|full]; quick takes a few minutes on two cores. full is the benchmark's
+ladder that fits this machine (about 2 h on two cores, the dx 0.1 mm runs most of it): P1 at dx
+0.5, 0.2 and 0.1 mm down to dt 0.005 ms, P2 at dx 0.5 and 0.2 mm; P2 at dx 0.1 mm (3.5 M nodes)
+does not fit. The runs end at 50 ms, after P8 has activated."""
 
 import csv
 import json
@@ -16,10 +19,12 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+END_TIME_S = 0.05
 LADDERS = {
     "quick": [(1, 0.5, 0.05), (1, 0.5, 0.025), (1, 0.25, 0.05), (1, 0.25, 0.025),
               (2, 0.5, 0.05), (2, 0.5, 0.025)],
-    "full": [(p, dx, dt) for p in (1, 2) for dx in (0.5, 0.2, 0.1) for dt in (0.05, 0.01, 0.005)],
+    "full": [(1, 0.5, 0.05), (1, 0.2, 0.05), (1, 0.2, 0.01), (1, 0.2, 0.005), (1, 0.1, 0.01),
+             (1, 0.1, 0.005), (2, 0.5, 0.05), (2, 0.5, 0.01), (2, 0.2, 0.01)],
 }
 
 
@@ -30,6 +35,7 @@ def run(degree, dx, dt, root):
     text = re.sub(r"set Element degree\s*=.*", f"set Element degree = {degree}", text)
     text = re.sub(r"set Mesh size\s*=.*", f"set Mesh size = {dx * 1e-3}", text)
     text = re.sub(r"set Time step\s*=.*", f"set Time step = {dt * 1e-3}", text)
+    text = re.sub(r"set End time\s*=.*", f"set End time = {END_TIME_S}", text)
     text = text.replace("subsection Electrophysiology", "subsection Electrophysiology\n  set Field output = false", 1)
     scene = root / f"{name}.prm"
     scene.write_text(text)
@@ -55,7 +61,13 @@ def main():
             r = rows[-1]
             print(f"P{degree} dx {dx} mm dt {dt} ms: {r['nodes']} nodes, P8 {r['P8_ms']:.3f} ms, "
                   f"{r['wall_s']:.1f} s", flush=True)
-    reference = min((r for r in rows if r["degree"] == 2), key=lambda r: (r["dx_mm"], r["dt_ms"]))
+    report(rows, out)
+
+
+def report(rows, out):
+    """ep.csv and ep.png of a ladder's rows."""
+    reference = next((r for r in rows if (r["degree"], r["dx_mm"], r["dt_ms"]) == (1, 0.1, 0.005)),
+                     min(rows, key=lambda r: (r["dx_mm"] / r["degree"], r["dt_ms"], -r["degree"])))
     for r in rows:
         r["P8_error_ms"] = abs(r["P8_ms"] - reference["P8_ms"])
     with open(out / "ep.csv", "w", newline="") as f:

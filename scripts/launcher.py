@@ -59,6 +59,10 @@ def scene_plan(scene_file):
         raise SceneError(f"scene file '{scene_file}' does not exist")
     values = read_scene(scene_file)
     name = values.get("Scene/Name", "") or Path(scene_file).stem
+    if not re.fullmatch(r"[A-Za-z0-9_.-]+", name) or name in (".", ".."):
+        # The name is a folder under the output root (common/scene.cc's check_scene_name).
+        raise SceneError(f"{scene_file}: Scene/Name = '{name}': a scene name is a plain folder name "
+                         "(letters, digits, '_', '-', '.'; not '..')")
     table = known_participants()
     participants = []
     for item in filter(None, (s.strip() for s in values.get("Scene/Participants", "").split(","))):
@@ -198,18 +202,27 @@ def case_stamp(preprocessing_scene):
     return digest.hexdigest()
 
 
-def ensure_case(scene_file):
-    """Builds the scene's case folder first if it is missing or out of date."""
+def case_builder(scene_file):
+    """The scene's case folder and the preprocessing scene that builds it (None without one),
+    checked against each other."""
     values = read_scene(scene_file)
     folder, builder = values.get("Case/Folder", ""), values.get("Case/Preprocessing scene", "")
     if not builder:
-        return
+        return folder, None
     if not Path(builder).is_file():
         raise SceneError(f"{scene_file}: Case/Preprocessing scene = '{builder}': no such file")
     writes = read_scene(builder).get("Geometry/Case folder", "cases/left_heart")
     if Path(writes) != Path(folder):
         raise SceneError(f"{scene_file}: Case/Folder = '{folder}', but {builder} writes "
                          f"Geometry/Case folder = '{writes}'")
+    return folder, builder
+
+
+def ensure_case(scene_file):
+    """Builds the scene's case folder first if it is missing or out of date."""
+    folder, builder = case_builder(scene_file)
+    if not builder:
+        return
     stamp = Path(folder) / ".built_from.sha256"
     if (Path(folder) / "manifest.json").exists() and stamp.exists() \
             and stamp.read_text().strip() == case_stamp(builder):
@@ -271,6 +284,7 @@ def main(argv):
     try:
         if argv[1] == "check":
             _, participants, _ = scene_plan(argv[2])
+            case_builder(argv[2])
             check_scene(argv[2], participants, mpi_environment())
             print(f"{argv[2]}: valid for " + ", ".join(p for _, p, _ in participants))
             return 0

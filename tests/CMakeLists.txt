@@ -26,7 +26,7 @@ target_link_libraries(ep_monodomain_tests monodomain)
 
 # Command line and launcher: real processes, real scene files.
 find_program(SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
-foreach(suite cli launcher)
+foreach(suite cli launcher bad_input)
   add_test(NAME ${suite}
            COMMAND ${SYSTEM_PYTHON} -m unittest -v test_${suite}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/scripts)
@@ -57,6 +57,7 @@ add_test(NAME land_refinement
 set_tests_properties(land_refinement PROPERTIES LABELS long TIMEOUT 3600
   ENVIRONMENT "HEART_BUILD_DIR=${CMAKE_BINARY_DIR};HEART_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 set_tests_properties(cli PROPERTIES LABELS unit)
+set_tests_properties(bad_input PROPERTIES LABELS unit TIMEOUT 600)
 set_tests_properties(launcher PROPERTIES LABELS verification)
 
 # Meshes, volumes and signed distance: plain C++ on heart_mesh.

@@ -175,7 +175,8 @@ class MechanicsCommandLine(unittest.TestCase):
                 check = run([MECHANICS, "--check", SOURCE / "configs" / name], tmp, cwd=SOURCE)
                 self.assertEqual(check.returncode, 0, name + check.stderr)
             base = ("subsection Scene\n  set Participants = mechanics:1\nend\n"
-                    "subsection Case\n  set Folder = cases/womersley_pipe\nend\n"
+                    "subsection Case\n  set Folder = cases/womersley_pipe\n"
+                    f"  set Preprocessing scene = {SOURCE / 'configs' / 'preprocess_womersley_pipe.prm'}\nend\n"
                     "subsection Mechanics\n  set Mode = fluid\n  subsection Fluid\n")
             for body, key in (("", "Mechanics/Fluid/Pressure boundaries"),
                               ("    set Pressure boundaries = 20: 0\n", "more than one of wall, velocity and pressure"),
@@ -201,7 +202,8 @@ class MechanicsCommandLine(unittest.TestCase):
     def test_bad_active_tension_input(self):
         with TemporaryFolder() as tmp:
             base = ("subsection Scene\n  set Participants = mechanics:1\nend\n"
-                    "subsection Case\n  set Folder = cases/land_beam\nend\n")
+                    "subsection Case\n  set Folder = cases/land_beam\n"
+                    f"  set Preprocessing scene = {SOURCE / 'configs' / 'preprocess_land_beam.prm'}\nend\n")
             for body, key in (("  set Mode = solid dynamics\n  set Active tension source = function\n"
                                "  set Active tension function = 1e4 * (x +\n", "Mechanics/Active tension function"),
                               ("  set Mode = solid dynamics\n  set Active tension source = ep\n",
@@ -219,7 +221,8 @@ class MechanicsCommandLine(unittest.TestCase):
     def test_bad_pressure_entry(self):
         with TemporaryFolder() as tmp:
             path = scene(tmp, "subsection Scene\n  set Participants = mechanics:1\nend\n"
-                              "subsection Case\n  set Folder = cases/land_beam\nend\n"
+                              "subsection Case\n  set Folder = cases/land_beam\n"
+                              f"  set Preprocessing scene = {SOURCE / 'configs' / 'preprocess_land_beam.prm'}\nend\n"
                               "subsection Mechanics\n  set Pressure boundaries = 51\nend\n")
             r = run([MECHANICS, "--check", path], tmp)
             self.assertEqual(r.returncode, 2)

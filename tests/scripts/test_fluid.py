@@ -52,7 +52,9 @@ class Fluid(unittest.TestCase):
         with TemporaryFolder() as tmp:
             case = tmp / "pipe"
             builder = shipped_builder(tmp, "preprocess_womersley_pipe.prm", case, 0.003)
-            for replacement, message in (("set Wall boundaries     = 20, 77", "no boundary face carries the id 77"),
+            for replacement, message in (("set Wall boundaries     = 20, 77",
+                                          "Mechanics/Fluid/Wall boundaries = '20, 77': "
+                                          "no face of the case's fluid mesh has the tag 77"),
                                          ("set Wall boundaries     =", "the boundary id 20 has no condition")):
                 path = shipped_scene(tmp, "cfd_womersley.prm", "tags", case, builder,
                                      [(r"set Wall boundaries\s*=.*", replacement)])
