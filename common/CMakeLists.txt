@@ -25,12 +25,14 @@ add_library(heart_system STATIC
 target_link_libraries(heart_system heart_common)
 deal_ii_setup_target(heart_system)
 
-# Meshes, their tags, checks and files, and surface geometry: plain C++ (no deal.II) on gmsh's
-# reader and HDF5, so that every program and the fast unit tests can use it.
+# Meshes, their tags, checks and files, surface geometry and the analytic fibre rules: plain
+# C++ (no deal.II) on gmsh's reader and HDF5, so that every program and the fast unit tests can
+# use it.
 find_library(GMSH_LIBRARY gmsh REQUIRED)
 add_library(heart_mesh STATIC
   case_valves.cc
   chamber_volume.cc
+  fibre_rules.cc
   signed_distance.cc
   tet_mesh.cc
 )

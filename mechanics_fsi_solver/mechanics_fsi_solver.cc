@@ -204,6 +204,9 @@ namespace heart::mechanics
                         "relaxation 1 is the plain backward-displacement iteration.");
       prm.declare_entry("Land ellipsoid midline", "false", Bool(),
                         "Write the deformed endo- and epicardial midlines of Land problems 2-3.");
+      prm.declare_entry("Fibres", "case", Selection("case|Land ellipsoid rule"),
+                        "case: the case's vertex frames, interpolated to the quadrature points. Land "
+                        "ellipsoid rule: Land 2015 problem 3's analytic rule at each quadrature point.");
     }
 
     void parse_parameters(dealii::ParameterHandler &prm, const SceneSettings &scene) override
@@ -259,6 +262,7 @@ namespace heart::mechanics
         throw InputError(f, "Mechanics/Output point names", prm.get("Output point names"),
                          "needs one name per output point (" + std::to_string(points.size()) + ")");
       midline = prm.get_bool("Land ellipsoid midline");
+      p.land_fibre_rule = prm.get("Fibres") == "Land ellipsoid rule";
       unloading_iterations = prm.get_integer("Unloading iterations");
       unloading_tolerance  = prm.get_double("Unloading tolerance");
       unloading_acceleration.acceleration = coupling::ImplicitSettings::parse_acceleration(prm.get("Unloading acceleration"));

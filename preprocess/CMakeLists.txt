@@ -1,6 +1,5 @@
 # The preprocessing program: geometry (gmsh C++ API, OpenCASCADE) and the rule-based fields.
 add_library(preprocessing STATIC
-  fibre_rules.cc
   geometries.cc
   gmsh_model.cc
   laplace_problem.cc

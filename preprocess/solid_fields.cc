@@ -97,8 +97,7 @@ namespace heart
       for (std::size_t v = 0; v < n; ++v)
       {
         const Point3 x{1e3 * solid.points[v][0], 1e3 * solid.points[v][1], 1e3 * solid.points[v][2]};
-        set_frame(out.fields, v, land_ellipsoid_frame(x, s.land_r_s, s.land_r_l, s.land_w_s, s.land_w_l,
-                                                      s.land_helix_endo, s.land_helix_epi));
+        set_frame(out.fields, v, land_ellipsoid_frame(x));
       }
       return out;
     }

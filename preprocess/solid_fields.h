@@ -24,8 +24,6 @@ namespace heart
     /// Which fibre rule: Laplace-Dirichlet (Bayer/Piersanti), the analytic one of Land problem 3,
     /// or the Cartesian frame f0 = x (the Niederer slab and the Land beam).
     enum class Rule { laplace_dirichlet, land_ellipsoid, cartesian } rule = Rule::laplace_dirichlet;
-    double land_r_s = 7, land_r_l = 17, land_w_s = 3, land_w_l = 3; ///< mm
-    double land_helix_endo = 90, land_helix_epi = -90;
   };
 
   /// The per-vertex fields of a solid mesh: f0, s0, n0 everywhere; the apicobasal and transmural

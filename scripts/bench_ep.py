@@ -46,7 +46,7 @@ def run(degree, dx, dt, root):
     wall = time.monotonic() - start
     s = json.loads((root / name / "summary.json").read_text())
     return {"degree": degree, "dx_mm": dx, "dt_ms": dt, "nodes": int(s["nodes"]),
-            "ranks": int(s["ranks"]), "P8_ms": s["activation_time_P8_ms"],
+            "steps": round(END_TIME_S / (dt * 1e-3)), "ranks": int(s["ranks"]), "P8_ms": s["activation_time_P8_ms"],
             "P9_ms": s["activation_time_P9_ms"], "wall_s": wall}
 
 
@@ -79,16 +79,21 @@ def report(rows, out):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(7, 5))
+    # The work (nodes x steps), not the wall time: it does not depend on what else the machine
+    # runs, and a P1 node-step costs about 1 us of one core here (docs/ep.md).
     for degree, marker in ((1, "o"), (2, "s")):
         for r in (r for r in rows if r["degree"] == degree and r is not reference):
-            ax.loglog(r["wall_s"], max(r["P8_error_ms"], 1e-3), marker, color=f"C{degree}")
-            ax.annotate(f"P{degree} {r['dx_mm']}/{r['dt_ms']}", (r["wall_s"], max(r["P8_error_ms"], 1e-3)),
+            work = r["nodes"] * r["steps"]
+            ax.loglog(work, max(r["P8_error_ms"], 1e-3), marker, color=f"C{degree}", label=f"P{degree}")
+            ax.annotate(f"P{degree} {r['dx_mm']}/{r['dt_ms']}", (work, max(r["P8_error_ms"], 1e-3)),
                         fontsize=7, xytext=(4, 2), textcoords="offset points")
     ax.axhline(1.0, color="grey", lw=0.8, ls="--", label="1 ms")
-    ax.set_xlabel("wall time [s] (2 ranks)")
+    handles, labels = ax.get_legend_handles_labels()
+    unique = dict(zip(labels, handles))
+    ax.legend(unique.values(), unique.keys())
+    ax.set_xlabel("work: nodes x time steps (dx [mm] / dt [ms] annotated)")
     ax.set_ylabel(f"|P8 - P8 of P{reference['degree']} {reference['dx_mm']} mm / {reference['dt_ms']} ms| [ms]")
-    ax.set_title("Niederer slab: activation time at P8 against cost")
-    ax.legend()
+    ax.set_title("Niederer slab: activation time at P8 against work")
     ax.grid(alpha=0.3, which="both")
     fig.tight_layout()
     fig.savefig(out / "ep.png", dpi=120)

@@ -1,5 +1,7 @@
 #include "solid_mechanics.h"
 
+#include "fibre_rules.h"
+
 #include "dealii_mesh.h"
 #include "errors.h"
 #include "mesh_tags.h"
@@ -135,7 +137,19 @@ namespace heart::mechanics
   void SolidMechanics::material_point(std::size_t coarse, const Point<3> &unit, Frame &local, double &buffer) const
   {
     local = {Tensor<1, 3>({1, 0, 0}), Tensor<1, 3>({0, 1, 0}), Tensor<1, 3>({0, 0, 1})};
-    if (!frame[0].values.empty())
+    const auto  &v         = mesh().cells[coarse];
+    const double lambda[4] = {1 - unit[0] - unit[1] - unit[2], unit[0], unit[1], unit[2]};
+    if (parameters.land_fibre_rule)
+    {
+      Point3 x{{0, 0, 0}}; // [mm], the rule's unit
+      for (unsigned int k = 0; k < 4; ++k)
+        for (unsigned int d = 0; d < 3; ++d)
+          x[d] += 1e3 * lambda[k] * mesh().points[v[k]][d];
+      const FibreFrame r = land_ellipsoid_frame(x);
+      local = {Tensor<1, 3>({r.f[0], r.f[1], r.f[2]}), Tensor<1, 3>({r.s[0], r.s[1], r.s[2]}),
+               Tensor<1, 3>({r.n[0], r.n[1], r.n[2]})};
+    }
+    else if (!frame[0].values.empty())
     {
       const auto f = interpolate_frame(mesh(), frame, coarse, unit);
       local        = {f[0], f[1], f[2]};
@@ -143,9 +157,7 @@ namespace heart::mechanics
     buffer = 1;
     if (!c_buf.values.empty())
     {
-      const auto  &v         = mesh().cells[coarse];
-      const double lambda[4] = {1 - unit[0] - unit[1] - unit[2], unit[0], unit[1], unit[2]};
-      buffer                 = 0;
+      buffer = 0;
       for (unsigned int k = 0; k < 4; ++k)
         buffer += lambda[k] * c_buf.values[v[k]];
     }

@@ -34,6 +34,10 @@ namespace heart::mechanics
     Guccione::Parameters guccione{880, 8, 6, 3, 12, 3, 3, 5e4}; ///< reference paper table [Pa]
     double ring_mu = 5e6, ring_kappa = 1e6;      ///< neo-Hookean of the ring [Pa] (paper table)
     double aorta_mu = 5.25e5, aorta_kappa = 1e6; ///< neo-Hookean of the aorta [Pa]
+    /// Evaluate Land et al. 2015 problem 3's analytic fibre rule at every quadrature point
+    /// instead of interpolating the case's vertex frames (which under-resolve a helix that
+    /// turns 180° across a wall of one or two cells).
+    bool                             land_fibre_rule = false;
     std::vector<unsigned int>        clamped;   ///< boundary ids with d = 0
     std::map<unsigned int, double>   pressure;  ///< boundary id -> follower pressure [Pa] at full load
     /// Pressure on the Σ faces of each solid subdomain (material id -> [Pa] at full load): the

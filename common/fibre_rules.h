@@ -33,6 +33,13 @@ namespace heart
   /// parametric tangents (u meridional, v circumferential), α = helix_endo + (helix_epi - helix_endo) t.
   FibreFrame land_ellipsoid_frame(const Point3 &x, double r_s, double r_l, double w_s, double w_l,
                                   double helix_endo, double helix_epi);
+  /// The same with the benchmark's values [mm, degrees]: r_s 7, r_l 17, a 3 mm wall, helix +90°
+  /// at the endocardium to −90° at the epicardium. Preprocessing writes it at the vertices, the
+  /// solid may evaluate it at its quadrature points.
+  inline FibreFrame land_ellipsoid_frame(const Point3 &x_mm)
+  {
+    return land_ellipsoid_frame(x_mm, 7, 17, 3, 3, 90, -90);
+  }
 
   /// Angle (degrees) of f from the circumferential direction e_C towards e_L, both as above.
   double helix_angle(const Point3 &f, const Point3 &e_circumferential, const Point3 &e_longitudinal);
