@@ -30,6 +30,9 @@ namespace heart::circulation
     std::vector<coupling::ReplayDifference> finish() { return coupling->finish(); }
     /// The 3D cavity volume after the mechanics ramp [mL] (step 0): the 0D model starts from it.
     double initial_volume();
+    /// The acceleration's history, for a checkpoint, and back.
+    std::vector<double> history() const { return implicit->history(); }
+    void restore_history(const std::vector<double> &flat) { implicit->restore_history(flat); }
 
   private:
     std::unique_ptr<coupling::Coupling>         coupling;

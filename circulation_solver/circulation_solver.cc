@@ -91,8 +91,8 @@ namespace heart::circulation
     }
 
     void run(RunContext &context) override;
-    /// The coupled modes do not checkpoint their coupling yet.
-    bool supports_restart() const override { return left_heart == "elastance"; }
+    /// The fluid's coupling is not checkpointed yet.
+    bool supports_restart() const override { return left_heart != "fluid"; }
 
   private:
     /// The CSV files, new or continued from the byte sizes of a checkpoint.
@@ -191,7 +191,7 @@ namespace heart::circulation
       progress = context.make_progress(n_steps, n_steps * dt);
     }
     State c = model->initial_state();
-    if (cavity)
+    if (cavity && !context.restart_step)
       {
         // The 3D cavity after the mechanics ramp sets the 0D LV volume (and the blood volume).
         const double V0 = cavity->initial_volume();
@@ -245,6 +245,11 @@ namespace heart::circulation
                                 : std::vector<double>{0, 0});
     out.add_record("beat analysis", std::vector<BeatAnalysis>{*analysis});
     out.add_record("beats", beats_done);
+    if (cavity)
+      {
+        out.add("cavity pressure and iterations", {cavity_pressure, double(cavity_iterations)});
+        out.add("cavity acceleration history", cavity->history());
+      }
     out.commit();
   }
 
@@ -268,6 +273,14 @@ namespace heart::circulation
     blood_max = range.at(1);
     in.get_record("beat analysis", *analysis);
     beats_done = in.get_records<BeatIndicators>("beats");
+    if (cavity)
+      {
+        const std::vector<double> pressure = in.get("cavity pressure and iterations");
+        cavity_pressure                    = pressure.at(0);
+        cavity_iterations                  = (unsigned long)pressure.at(1);
+        model->set_cavity_pressure(cavity_pressure);
+        cavity->restore_history(in.get("cavity acceleration history"));
+      }
     context.logger.info("continuing from " + in.file() + " (step " + std::to_string(in.step()) + ", t = " +
                         std::to_string(in.time()) + " s, " + std::to_string(beats_done.size()) + " beats done)");
     return in.get("csv bytes");

@@ -1,5 +1,7 @@
 #include "field_series.h"
 
+#include "checkpoint.h"
+
 #include "errors.h"
 
 #include <deal.II/base/data_out_base.h>
@@ -10,11 +12,13 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 namespace heart
 {
   FieldSeries::FieldSeries(MPI_Comm comm, const std::string &output_dir, const std::string &name)
-    : fields(output_dir + "/fields")
+    : name(name)
+    , fields(output_dir + "/fields")
     , pvd(output_dir + "/" + name + ".pvd")
   {
     int rank = 0;
@@ -28,6 +32,36 @@ namespace heart
   void FieldSeries::add(double t, const std::string &pvtu)
   {
     entries.emplace_back(t, "fields/" + pvtu);
+    write_pvd();
+  }
+
+  void FieldSeries::save(CheckpointWriter &out) const
+  {
+    std::vector<double> times;
+    std::string         files;
+    for (const auto &[t, file] : entries)
+      times.push_back(t), files += file + '\n';
+    out.add("series " + name + " times", times);
+    out.add_record("series " + name + " files", std::vector<char>(files.begin(), files.end()));
+  }
+
+  void FieldSeries::restore(const CheckpointReader &in)
+  {
+    const std::vector<double> times = in.get("series " + name + " times");
+    const std::vector<char>   files = in.get_records<char>("series " + name + " files");
+    std::istringstream        lines(std::string(files.begin(), files.end()));
+    entries.clear();
+    for (const double t : times)
+    {
+      std::string file;
+      std::getline(lines, file);
+      entries.emplace_back(t, file);
+    }
+    write_pvd();
+  }
+
+  void FieldSeries::write_pvd() const
+  {
     if (!root)
       return;
     // Written aside and renamed: a write that fails (a full disk) leaves the last whole record.

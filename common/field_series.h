@@ -14,6 +14,9 @@ namespace dealii
 
 namespace heart
 {
+  class CheckpointWriter;
+  class CheckpointReader;
+
   /// Collective: writes `out` as <dir>/<name>_<index>.*.vtu with their .pvtu record (the file
   /// name returned). A file that cannot be written (a full disk, a folder that went away) is a
   /// RunError naming the files and the system's reason, instead of the stream's bare failure.
@@ -32,10 +35,16 @@ namespace heart
     /// `pvtu` is a file name in directory() (what SimplexSpace::write returns), at time t [s].
     void        add(double t, const std::string &pvtu);
     std::size_t size() const { return entries.size(); }
+    /// The times and files listed so far, into a checkpoint and back: a restarted run lists
+    /// the earlier files and overwrites those written after the checkpoint.
+    void save(CheckpointWriter &out) const;
+    void restore(const CheckpointReader &in);
 
   private:
+    void write_pvd() const;
+
     bool                                        root;
-    std::string                                 fields, pvd;
+    std::string                                 name, fields, pvd;
     std::vector<std::pair<double, std::string>> entries;
   };
 } // namespace heart

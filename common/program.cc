@@ -149,6 +149,9 @@ namespace heart
           if (restart && !program.supports_restart())
             throw InputError(file + ": --restart: " + me.executable +
                              " cannot continue this scene from a checkpoint yet (docs/reliability.md)");
+          if (restart && scene.record)
+            throw InputError(file, "Coupling/Record", "true",
+                             "--restart would overwrite the run's recording (recording/); record a run in one piece");
           if (!check_only && replay.empty())
             job.check_programs(scene_programs(scene));
         }

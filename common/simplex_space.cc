@@ -1,4 +1,5 @@
 #include "simplex_space.h"
+#include "errors.h"
 #include "field_series.h"
 
 #include <algorithm>
@@ -9,6 +10,7 @@
 #include <deal.II/grid/tria_description.h>
 #include <deal.II/numerics/data_out.h>
 
+#include <limits>
 #include <set>
 
 namespace heart
@@ -18,6 +20,7 @@ namespace heart
     , serial(mesh)
     , tria(comm)
     , map(dealii::FE_SimplexP<3>(1))
+    , n_serial_vertices(mesh.points.size())
   {
     build_distributed(serial, tria);
   }
@@ -26,7 +29,15 @@ namespace heart
     : communicator(comm)
     , tria(comm)
     , map(dealii::FE_SimplexP<3>(1))
+    , n_serial_vertices(generated.n_vertices())
   {
+    for (const auto &cell : generated.active_cell_iterators())
+    {
+      std::array<unsigned int, 4> v;
+      for (unsigned int k = 0; k < 4; ++k)
+        v[k] = cell->vertex_index(k);
+      generated_cells.push_back(v);
+    }
     dealii::GridTools::partition_triangulation(dealii::Utilities::MPI::n_mpi_processes(comm), generated);
     tria.create_triangulation(
       dealii::TriangulationDescription::Utilities::create_description_from_triangulation(generated, comm));
@@ -51,6 +62,59 @@ namespace heart
   dealii::PETScWrappers::MPI::Vector SimplexSpace::ghosted_vector() const
   {
     return dealii::PETScWrappers::MPI::Vector(owned_dofs, relevant_dofs, comm());
+  }
+
+  namespace
+  {
+    /// Which of the cell's vertices has the triangulation's vertex index `index`.
+    unsigned int cell_vertex(const dealii::DoFHandler<3>::active_cell_iterator &cell, unsigned int index)
+    {
+      for (unsigned int v = 0; v < cell->n_vertices(); ++v)
+        if (cell->vertex_index(v) == index)
+          return v;
+      throw RunError("cell_vertex: a line's vertex is not one of its cell's");
+    }
+  } // namespace
+
+  std::vector<std::uint64_t> SimplexSpace::owned_node_ids() const
+  {
+    if (element.degree > 2)
+      throw RunError("SimplexSpace::owned_node_ids: P" + std::to_string(element.degree) +
+                     " has DoFs inside faces; only P1 and P2 are named");
+    const std::uint64_t n = distributed.n_vertices(), none = std::numeric_limits<std::uint64_t>::max();
+    const unsigned int per_vertex = element.n_dofs_per_vertex(), per_line = element.n_dofs_per_line();
+    std::vector<std::uint64_t>                   ids(owned_dofs.n_elements(), none);
+    std::vector<dealii::types::global_dof_index> local(element.n_dofs_per_cell());
+    // Local DoFs come vertex by vertex, then line by line (deal.II's order); an owned DoF lies
+    // on an owned cell.
+    for (const auto &cell : handler.active_cell_iterators())
+    {
+      if (!cell->is_locally_owned())
+        continue;
+      cell->get_dof_indices(local);
+      const auto &vertices = distributed.cell_vertices(cell->id().get_coarse_cell_id());
+      for (unsigned int i = 0; i < local.size(); ++i)
+      {
+        if (!owned_dofs.is_element(local[i]))
+          continue;
+        std::uint64_t a, b, within;
+        if (i < 4 * per_vertex)
+          a = b = vertices[i / per_vertex], within = i % per_vertex;
+        else
+        {
+          const unsigned int line = (i - 4 * per_vertex) / per_line;
+          within                  = (i - 4 * per_vertex) % per_line;
+          a = vertices[cell_vertex(cell, cell->line(line)->vertex_index(0))];
+          b = vertices[cell_vertex(cell, cell->line(line)->vertex_index(1))];
+          if (a > b)
+            std::swap(a, b);
+        }
+        ids[owned_dofs.index_within_set(local[i])] = (a * n + b) * std::max(per_vertex, per_line) + within;
+      }
+    }
+    if (std::count(ids.begin(), ids.end(), none) > 0)
+      throw RunError("SimplexSpace::owned_node_ids: an owned DoF lies on no owned cell");
+    return ids;
   }
 
   void SimplexSpace::gather(const dealii::PETScWrappers::MPI::Vector &ghosted, std::vector<double> &out) const

@@ -9,6 +9,8 @@
 #include <deal.II/fe/mapping_fe.h>
 #include <deal.II/lac/petsc_vector.h>
 
+#include <array>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <set>
@@ -36,12 +38,22 @@ namespace heart
     const TetMesh                                              &mesh() const { return serial; }
     const dealii::parallel::fullydistributed::Triangulation<3> &triangulation() const { return tria; }
     const dealii::MappingFE<3>                                 &mapping() const { return map; }
+    /// The serial mesh's vertices of a coarse cell (its index in the serial mesh, as
+    /// cell->id().get_coarse_cell_id()), in the cell's vertex order, and the serial vertex count:
+    /// names of the vertices that do not depend on the partition.
+    const std::array<unsigned int, 4> &cell_vertices(std::size_t coarse) const
+    {
+      return serial.cells.empty() ? generated_cells[coarse] : serial.cells[coarse];
+    }
+    std::size_t n_vertices() const { return n_serial_vertices; }
 
   private:
     MPI_Comm                                             communicator;
     TetMesh                                              serial;
     dealii::parallel::fullydistributed::Triangulation<3> tria;
     dealii::MappingFE<3>                                 map;
+    std::size_t                                          n_serial_vertices = 0;
+    std::vector<std::array<unsigned int, 4>>             generated_cells; ///< a generated mesh's cells
   };
 
   /// A Lagrange finite element space on a DistributedMesh: P_degree with `components`
@@ -64,6 +76,11 @@ namespace heart
     const dealii::IndexSet         &relevant() const { return relevant_dofs; }
     unsigned int                    degree() const { return element.degree; }
     dealii::types::global_dof_index n_dofs() const { return handler.n_dofs(); }
+    /// For every owned DoF (in the order of owned()), an id that does not depend on the
+    /// partition: from the serial mesh's vertices it lies on (a vertex, or an edge's two ends for
+    /// P2) and its place among that entity's DoFs. A checkpoint stores fields by these ids, so
+    /// that a run can continue on another rank count.
+    std::vector<std::uint64_t> owned_node_ids() const;
 
     /// A vector of owned entries, and one with the ghosts too.
     dealii::PETScWrappers::MPI::Vector owned_vector() const;

@@ -3,6 +3,8 @@
 #include <Eigen/Dense>
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace heart::coupling
 {
@@ -40,6 +42,55 @@ namespace heart::coupling
       }
     dr.clear();
     dgx.clear();
+  }
+
+  std::vector<double> FixedPointAccelerator::history() const
+  {
+    // [blocks, then per block: columns m, length n, the m dr columns, the m dgx columns]; the
+    // current step's columns first, as start_step() would file them.
+    std::vector<double> flat = {0};
+    const auto          add  = [&](const std::vector<std::vector<double>> &r, const std::vector<std::vector<double>> &g) {
+      flat[0] += 1;
+      flat.push_back(double(r.size()));
+      flat.push_back(r.empty() ? 0.0 : double(r[0].size()));
+      for (const auto *columns : {&r, &g})
+        for (const auto &column : *columns)
+          flat.insert(flat.end(), column.begin(), column.end());
+    };
+    if (settings.reuse_steps > 0)
+      {
+        add(dr, dgx);
+        for (const auto &[r, g] : earlier)
+          add(r, g);
+      }
+    return flat;
+  }
+
+  void FixedPointAccelerator::restore_history(const std::vector<double> &flat)
+  {
+    std::size_t k      = 1;
+    const auto  take   = [&](std::size_t m, std::size_t n) {
+      std::vector<std::vector<double>> columns(m, std::vector<double>(n));
+      for (auto &column : columns)
+        for (double &value : column)
+          value = flat.at(k++);
+      return columns;
+    };
+    earlier.clear();
+    const std::size_t blocks = flat.empty() ? 0 : std::size_t(flat[0]);
+    for (std::size_t b = 0; b < blocks; ++b)
+      {
+        const std::size_t m = std::size_t(flat.at(k)), n = std::size_t(flat.at(k + 1));
+        k += 2;
+        auto r = take(m, n), g = take(m, n);
+        if (b == 0)
+          dr = std::move(r), dgx = std::move(g);
+        else
+          earlier.emplace_back(std::move(r), std::move(g));
+      }
+    if (k != flat.size())
+      throw std::invalid_argument("FixedPointAccelerator::restore_history: " + std::to_string(flat.size()) +
+                                  " values, the blocks take " + std::to_string(k));
   }
 
   double FixedPointAccelerator::dot(const std::vector<double> &a, const std::vector<double> &b) const

@@ -44,6 +44,11 @@ namespace heart::coupling
     /// The next iterate from x_k and G(x_k).
     std::vector<double> next(const std::vector<double> &x, const std::vector<double> &gx);
     double              residual_norm() const { return last_norm; }
+    /// The difference columns the next steps reuse (IQN-ILS), flattened for a checkpoint, and
+    /// back: a restarted run's first update is then the uninterrupted run's. For accelerators
+    /// whose every rank holds all of x (a distributed x would need ids).
+    std::vector<double> history() const;
+    void                restore_history(const std::vector<double> &flat);
 
   private:
     double dot(const std::vector<double> &a, const std::vector<double> &b) const;
@@ -86,6 +91,10 @@ namespace heart::coupling
     /// Follower: calls `respond(iteration)` (its exchanges with the driver) until the
     /// driver reports convergence. Returns the iterations used.
     unsigned int follow(long step, const std::function<void(int)> &respond, const Hooks &hooks);
+
+    /// The driver's acceleration history (FixedPointAccelerator::history).
+    std::vector<double> history() const { return accelerator.history(); }
+    void restore_history(const std::vector<double> &flat) { accelerator.restore_history(flat); }
 
   private:
     Coupling             &coupling;

@@ -2,6 +2,8 @@
 
 #include <cstddef>
 #include <limits>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace heart::ep
@@ -39,6 +41,15 @@ namespace heart::ep
 
     const std::vector<double> &activation_times() const { return activation; }
     const std::vector<double> &repolarisation_times() const { return repolarisation; }
+    /// Continues from the times of a checkpoint (one pair per node).
+    void restore(std::vector<double> activation_times, std::vector<double> repolarisation_times)
+    {
+      if (activation_times.size() != activation.size() || repolarisation_times.size() != repolarisation.size())
+        throw std::invalid_argument("ActivationMap::restore: " + std::to_string(activation_times.size()) +
+                                    " times for " + std::to_string(activation.size()) + " nodes");
+      activation     = std::move(activation_times);
+      repolarisation = std::move(repolarisation_times);
+    }
 
   private:
     double              up_threshold, down_threshold;

@@ -3,6 +3,7 @@
 // slab geometries (the Niederer 2011 benchmark); coupling to mechanics comes later.
 
 #include "activation_map.h"
+#include "checkpoint.h"
 #include "csv_writer.h"
 #include "force_generation.h"
 #include "mechanics_link.h"
@@ -327,9 +328,37 @@ namespace heart::ep
     }
 
     void run(RunContext &context) override;
+    /// The tissue continues from a checkpoint (its single-cell and single-sarcomere modes are
+    /// short and start over).
+    bool supports_restart() const override { return !single_cell && !single_sarcomere; }
 
   private:
+    /// What the tissue's time loop writes as it goes (tables on the root only).
+    struct TissueOutputs
+    {
+      std::unique_ptr<CsvWriter>   traces, force_trace;
+      std::unique_ptr<FieldSeries> series;
+      ForcePeak                    force_peak;
+    };
     void run_single_cell(RunContext &context) const;
+    /// One cell of the ionic model and its sarcomere paced to the limit cycle (the reference
+    /// paper's 0D prepacing); the result starts every node.
+    std::optional<PrepacedStates> prepace_cell(const RunContext &context, double dt) const;
+    /// probes.csv and force.csv, new or continued from `restart`.
+    void open_tables(const RunContext &context, bool with_force, const CheckpointReader *restart,
+                     TissueOutputs &out) const;
+    /// Every state the time loop continues from after `step`, and the output positions.
+    void write_checkpoint(const RunContext &context, long step, const Monodomain &model, const ForceGeneration *force,
+                          const ActivationMap &map, TissueOutputs &out) const;
+    void read_checkpoint(const RunContext &context, const CheckpointReader &in, Monodomain &model,
+                         ForceGeneration *force, ActivationMap &map, TissueOutputs &out) const;
+    /// V, Ca_i (and T_act, SL) at time t as the next file of the series.
+    void write_fields(double t, const Monodomain &model, const ForceGeneration *force, FieldSeries &series) const;
+    /// The fields and the probes' row of an output step.
+    void write_output(double t, const Monodomain &model, const ForceGeneration *force, TissueOutputs &out,
+                      MPI_Comm comm) const;
+    /// activation_0.pvtu: the activation, repolarisation and APD maps and the last potential.
+    void write_maps(const RunContext &context, const Monodomain &model, const ActivationMap &map, double t) const;
     /// Local node index of each probe, or -1 where another rank holds it.
     std::vector<long> locate_probes(const Monodomain &model, MPI_Comm comm) const;
     /// Sum over ranks of the probes' local values (each probe lives on one rank).
@@ -506,6 +535,108 @@ namespace heart::ep
     return sum;
   }
 
+  std::optional<PrepacedStates> EpSolver::prepace_cell(const RunContext &context, double dt) const
+  {
+    Timers::Scope  scope(context.timers.section("prepacing (0D)"));
+    PacingProtocol beats = protocol;
+    beats.n_beats        = prepacing_beats;
+    const auto           ionic = make_ionic_model(p.ionic_model);
+    const Rdq20MeanField mean_field(force_settings.parameters);
+    PrepacedStates prepaced = prepace(*ionic, p.cell_type, beats, 1e3 * dt / substeps,
+                                      force_settings.enabled ? &mean_field : nullptr, 1e3 * dt,
+                                      force_settings.parameters.SL0);
+    context.logger.info("prepaced " + std::to_string(prepacing_beats) + " beats in 0D: the last beat changed the ionic "
+                        "states by " + std::to_string(prepaced.cell_change) + " and the sarcomere's by " +
+                        std::to_string(prepaced.force_change) + " (relative)");
+    if (context.logger.is_root())
+    {
+      Summary s;
+      s.add("prepacing_beats", double(prepacing_beats));
+      s.add("prepacing_last_beat_change_ionic", prepaced.cell_change);
+      s.add("prepacing_last_beat_change_sarcomere", prepaced.force_change);
+      s.merge_into(context.summary_file());
+    }
+    return prepaced;
+  }
+
+  void EpSolver::open_tables(const RunContext &context, bool with_force, const CheckpointReader *restart,
+                             TissueOutputs &out) const
+  {
+    if (!context.logger.is_root())
+      return;
+    const auto open = [&](const std::string &name, const std::vector<CsvWriter::Column> &columns, const char *key) {
+      const std::string path = context.output_dir + "/" + name;
+      return restart ? std::make_unique<CsvWriter>(path, columns, std::uint64_t(restart->get(key).at(0)))
+                     : std::make_unique<CsvWriter>(path, columns);
+    };
+    if (with_force)
+      out.force_trace = open("force.csv", {{"t", "s"}, {"T_act_mean", "kPa"}, {"T_act_max", "kPa"}, {"SL_mean", "um"},
+                                           {"SL_max", "um"}}, "force csv bytes");
+    std::vector<CsvWriter::Column> columns = {{"t", "s"}};
+    for (const auto &name : probe_names)
+      columns.push_back({"V_" + name, "mV"});
+    out.traces = open("probes.csv", columns, "probes csv bytes");
+  }
+
+  void EpSolver::write_checkpoint(const RunContext &context, long step, const Monodomain &model,
+                                  const ForceGeneration *force, const ActivationMap &map, TissueOutputs &out) const
+  {
+    Timers::Scope    scope(context.timers.section("checkpoint"));
+    CheckpointWriter file(context.comm, checkpoint_folder(context.output_dir), context.participant, step,
+                          step * context.scene.time_step);
+    model.save(file);
+    std::vector<double> times(2 * map.activation_times().size());
+    for (std::size_t i = 0; i < map.activation_times().size(); ++i)
+      times[2 * i] = map.activation_times()[i], times[2 * i + 1] = map.repolarisation_times()[i];
+    file.add_field("activation and repolarisation times", model.node_ids(), times, 2);
+    if (force)
+    {
+      force->save(file);
+      file.add_record("force peak", std::vector<ForcePeak>{out.force_peak});
+    }
+    if (out.series)
+      out.series->save(file);
+    file.add("force csv bytes", {out.force_trace ? double(out.force_trace->size()) : 0.0});
+    file.add("probes csv bytes", {out.traces ? double(out.traces->size()) : 0.0});
+    file.commit();
+  }
+
+  void EpSolver::read_checkpoint(const RunContext &context, const CheckpointReader &in, Monodomain &model,
+                                 ForceGeneration *force, ActivationMap &map, TissueOutputs &out) const
+  {
+    model.restore(in);
+    const std::vector<double> times = in.get_field("activation and repolarisation times", model.node_ids(), 2);
+    std::vector<double>       activation(times.size() / 2), repolarisation(times.size() / 2);
+    for (std::size_t i = 0; i < activation.size(); ++i)
+      activation[i] = times[2 * i], repolarisation[i] = times[2 * i + 1];
+    map.restore(std::move(activation), std::move(repolarisation));
+    if (force)
+    {
+      force->restore(in);
+      in.get_record("force peak", out.force_peak);
+    }
+    if (out.series)
+      out.series->restore(in);
+    context.logger.info("continuing from " + in.file() + " (step " + std::to_string(in.step()) + ", t = " +
+                        std::to_string(in.time()) + " s)");
+  }
+
+  void EpSolver::write_fields(double t, const Monodomain &model, const ForceGeneration *force, FieldSeries &series) const
+  {
+    const std::vector<double> ca = model.calcium();
+    std::vector<std::pair<std::string, const std::vector<double> *>> fields = {{"V_mV", &model.potential()},
+                                                                               {"Ca_i_mM", &ca}};
+    std::vector<double> tension, length;
+    if (force)
+    {
+      tension = model_nodes_in_kPa(*force);
+      length  = force->on_monodomain_nodes(force->sarcomere_length());
+      fields.push_back({"T_act_kPa", &tension});
+      fields.push_back({"SL_um", &length});
+    }
+    series.add(t, model.write(series.directory(), "fields", unsigned(series.size()), t, fields));
+  }
+
   void EpSolver::run(RunContext &context)
   {
     if (single_cell)
@@ -514,6 +645,10 @@ namespace heart::ep
       return sarcomere.run(context, force_settings.parameters, force_settings.steady_start);
     const double dt      = context.scene.time_step;
     const long   n_steps = context.scene.n_steps();
+    std::unique_ptr<CheckpointReader> restart;
+    if (context.restart_step)
+      restart = std::make_unique<CheckpointReader>(context.comm, checkpoint_folder(context.output_dir),
+                                                   context.participant, *context.restart_step);
     Monodomain   model(context.comm, p, context.timers);
     std::vector<unsigned int> solid_vertex;
     if (from_case)
@@ -527,29 +662,11 @@ namespace heart::ep
       displacement.initialize("x,y,z,t", displacement_expression, {}, true);
       update_displacement(model, displacement, 0.0);
     }
-    std::optional<PrepacedStates> prepaced;
-    if (prepacing_beats > 0)
-    {
-      Timers::Scope  scope(context.timers.section("prepacing (0D)"));
-      PacingProtocol beats = protocol;
-      beats.n_beats        = prepacing_beats;
-      const auto ionic     = make_ionic_model(p.ionic_model);
-      const Rdq20MeanField mean_field(force_settings.parameters);
-      prepaced = prepace(*ionic, p.cell_type, beats, 1e3 * dt / substeps, force_settings.enabled ? &mean_field : nullptr,
-                         1e3 * dt, force_settings.parameters.SL0);
+    // A restart takes every state from the checkpoint: no prepacing.
+    const std::optional<PrepacedStates> prepaced =
+      prepacing_beats > 0 && !restart ? prepace_cell(context, dt) : std::nullopt;
+    if (prepaced)
       model.set_uniform_state(prepaced->cell.V, prepaced->cell.y);
-      context.logger.info("prepaced " + std::to_string(prepacing_beats) + " beats in 0D: the last beat changed the ionic "
-                          "states by " + std::to_string(prepaced->cell_change) + " and the sarcomere's by " +
-                          std::to_string(prepaced->force_change) + " (relative)");
-      if (context.logger.is_root())
-      {
-        Summary s;
-        s.add("prepacing_beats", double(prepacing_beats));
-        s.add("prepacing_last_beat_change_ionic", prepaced->cell_change);
-        s.add("prepacing_last_beat_change_sarcomere", prepaced->force_change);
-        s.merge_into(context.summary_file());
-      }
-    }
     std::unique_ptr<ForceGeneration> force;
     if (force_settings.enabled)
     {
@@ -569,46 +686,20 @@ namespace heart::ep
                         " stimulated, dt = " + std::to_string(dt * 1e3) + " ms, " + std::to_string(n_steps) +
                         " steps");
 
-    std::unique_ptr<CsvWriter> traces, force_trace;
-    if (context.logger.is_root() && force)
-      force_trace = std::make_unique<CsvWriter>(context.output_dir + "/force.csv",
-                                                std::vector<CsvWriter::Column>{{"t", "s"},
-                                                                               {"T_act_mean", "kPa"},
-                                                                               {"T_act_max", "kPa"},
-                                                                               {"SL_mean", "um"},
-                                                                               {"SL_max", "um"}});
-    ForcePeak force_peak;
-    if (context.logger.is_root())
-      {
-        std::vector<CsvWriter::Column> columns = {{"t", "s"}};
-        for (const auto &name : probe_names)
-          columns.push_back({"V_" + name, "mV"});
-        traces = std::make_unique<CsvWriter>(context.output_dir + "/probes.csv", columns);
-      }
-    ActivationMap       map(model.nodes().size(), threshold, repolarisation_threshold);
+    TissueOutputs out;
+    open_tables(context, bool(force), restart.get(), out);
+    ActivationMap map(model.nodes().size(), threshold, repolarisation_threshold);
+    if (field_output)
+      out.series = std::make_unique<FieldSeries>(context.comm, context.output_dir, "fields");
+    if (restart)
+      read_checkpoint(context, *restart, model, force.get(), map, out);
+    else if (out.series)
+      write_fields(0.0, model, force.get(), *out.series);
+    const long first = restart ? long(restart->step()) + 1 : 1;
+    restart.reset();
     auto                progress = context.make_progress(n_steps, n_steps * dt);
     std::vector<double> before;
-    std::unique_ptr<FieldSeries> series;
-    if (field_output)
-      series = std::make_unique<FieldSeries>(context.comm, context.output_dir, "fields");
-    const auto write_fields = [&](double t) {
-      if (!field_output)
-        return;
-      const std::vector<double> ca = model.calcium();
-      std::vector<std::pair<std::string, const std::vector<double> *>> fields = {{"V_mV", &model.potential()},
-                                                                                 {"Ca_i_mM", &ca}};
-      std::vector<double> tension, length;
-      if (force)
-      {
-        tension = model_nodes_in_kPa(*force);
-        length  = force->on_monodomain_nodes(force->sarcomere_length());
-        fields.push_back({"T_act_kPa", &tension});
-        fields.push_back({"SL_um", &length});
-      }
-      series->add(t, model.write(series->directory(), "fields", unsigned(series->size()), t, fields));
-    };
-    write_fields(0.0);
-    for (long step = 1; step <= n_steps; ++step)
+    for (long step = first; step <= n_steps; ++step)
       {
         coupling::set_current_step(step);
         const bool deformed = (displacement_moves && step > 1) || mechanics;
@@ -634,29 +725,15 @@ namespace heart::ep
             force->step(dt); // s^{n+1}, T_act^{n+1} from Ca^{n+1}, SL^n
             if (mechanics)
               mechanics->send_tension(step, *force);
-            force_peak.update(*force, step * dt, force_trace.get());
+            out.force_peak.update(*force, step * dt, out.force_trace.get());
           }
         if (step % context.scene.output_every == 0)
-          {
-            write_fields(step * dt);
-            const auto values = probe_values(model.potential(), context.comm);
-            if (traces)
-              {
-                std::vector<double> row = {step * dt};
-                row.insert(row.end(), values.begin(), values.end());
-                traces->write_row(row);
-              }
-          }
+          write_output(step * dt, model, force.get(), out, context.comm);
+        if (context.checkpoint_due(step, step == n_steps))
+          write_checkpoint(context, step, model, force.get(), map, out);
         progress->update(step, step * dt);
       }
-    std::vector<double> apd(map.activation_times().size());
-    for (std::size_t i = 0; i < apd.size(); ++i)
-      apd[i] = map.repolarisation_times()[i] - map.activation_times()[i];
-    model.write(context.output_dir, "activation", 0, n_steps * dt,
-                {{"activation_time_s", &map.activation_times()},
-                 {"repolarisation_time_s", &map.repolarisation_times()},
-                 {"APD_s", &apd},
-                 {"V_end_mV", &model.potential()}});
+    write_maps(context, model, map, n_steps * dt);
     if (mechanics)
       context.report_replay(mechanics->finish());
     write_map_table(context, model, map);
@@ -665,9 +742,36 @@ namespace heart::ep
     {
       const double end_mean = force->mean_and_max(force->tension()).first;
       if (context.logger.is_root())
-        force_peak.write(context, *force, end_mean);
+        out.force_peak.write(context, *force, end_mean);
     }
     progress->finish("done");
+  }
+
+  void EpSolver::write_output(double t, const Monodomain &model, const ForceGeneration *force, TissueOutputs &out,
+                              MPI_Comm comm) const
+  {
+    if (out.series)
+      write_fields(t, model, force, *out.series);
+    const auto values = probe_values(model.potential(), comm);
+    if (out.traces)
+    {
+      std::vector<double> row = {t};
+      row.insert(row.end(), values.begin(), values.end());
+      out.traces->write_row(row);
+    }
+  }
+
+  void EpSolver::write_maps(const RunContext &context, const Monodomain &model, const ActivationMap &map,
+                            double t) const
+  {
+    std::vector<double> apd(map.activation_times().size());
+    for (std::size_t i = 0; i < apd.size(); ++i)
+      apd[i] = map.repolarisation_times()[i] - map.activation_times()[i];
+    model.write(context.output_dir, "activation", 0, t,
+                {{"activation_time_s", &map.activation_times()},
+                 {"repolarisation_time_s", &map.repolarisation_times()},
+                 {"APD_s", &apd},
+                 {"V_end_mV", &model.potential()}});
   }
 
   void EpSolver::write_map_table(const RunContext &context, const Monodomain &model, const ActivationMap &map) const

@@ -1,5 +1,7 @@
 #include "force_generation.h"
 
+#include "checkpoint.h"
+
 #include "errors.h"
 
 #include <deal.II/base/quadrature_lib.h>
@@ -207,6 +209,40 @@ namespace heart::ep
     for (std::size_t i = 0; i < out.size(); ++i)
       out[i] = v(owned.nth_index_in_set(i));
     return out;
+  }
+
+  void ForceGeneration::save(CheckpointWriter &out) const
+  {
+    constexpr unsigned int n_x = Rdq20State::n, components = n_x + 4;
+    std::vector<double>    values(states.size() * components);
+    for (std::size_t i = 0; i < states.size(); ++i)
+    {
+      double *node = values.data() + i * components;
+      std::copy(states[i].x.begin(), states[i].x.end(), node);
+      node[n_x]     = SL[i];
+      node[n_x + 1] = SL_old[i];
+      node[n_x + 2] = T_act[i];
+      node[n_x + 3] = K_act[i];
+    }
+    out.add_field("sarcomere states", space.owned_node_ids(), values, components);
+  }
+
+  void ForceGeneration::restore(const CheckpointReader &in)
+  {
+    constexpr unsigned int    n_x = Rdq20State::n, components = n_x + 4;
+    const std::vector<double> values = in.get_field("sarcomere states", space.owned_node_ids(), components);
+    for (std::size_t i = 0; i < states.size(); ++i)
+    {
+      const double *node = values.data() + i * components;
+      std::copy(node, node + n_x, states[i].x.begin());
+      SL[i]     = node[n_x];
+      SL_old[i] = node[n_x + 1];
+      T_act[i]  = node[n_x + 2];
+      K_act[i]  = node[n_x + 3];
+      // The regularisation's CG starts from the last SL, as in the run that wrote the checkpoint.
+      solution(owned.nth_index_in_set(i)) = SL[i];
+    }
+    solution.compress(dealii::VectorOperation::insert);
   }
 
   void ForceGeneration::update_sarcomere_length(bool deformed)

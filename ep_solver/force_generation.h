@@ -8,6 +8,12 @@
 #include <string>
 #include <vector>
 
+namespace heart
+{
+  class CheckpointWriter;
+  class CheckpointReader;
+}
+
 namespace heart::ep
 {
   /// The "Force generation" parameters of ep_solver.
@@ -45,6 +51,10 @@ namespace heart::ep
     /// Every node starts from this state (a prepaced sarcomere), with T_act and K_act at its SL.
     void set_uniform_state(const Rdq20State &state);
     const Rdq20MeanField &mean_field() const { return model; }
+    /// The sarcomere states, SL^n, SL^{n-1}, T_act and K_act of the owned nodes into a
+    /// checkpoint and back, by partition-independent node ids.
+    void save(CheckpointWriter &out) const;
+    void restore(const CheckpointReader &in);
     /// Eq. (activation-time-discrete): s^{n+1} from s^n with Ca^{n+1} (the monodomain's calcium
     /// now), SL^n and (SL^n - SL^{n-1}) / dt; then T_act^{n+1} and K_act^{n+1}.
     void step(double dt);

@@ -1,4 +1,6 @@
 #include "monodomain.h"
+
+#include "checkpoint.h"
 #include "field_series.h"
 
 #include "dealii_mesh.h"
@@ -82,7 +84,7 @@ namespace heart::ep
 
   void Monodomain::create_slab(const Point<3> &lower, const Point<3> &upper, double dx)
   {
-    Timers::Scope scope(timers.section("mesh()"));
+    Timers::Scope scope(timers.section("mesh"));
     std::vector<unsigned int> repetitions(3);
     for (unsigned int d = 0; d < 3; ++d)
       repetitions[d] = std::max(1u, unsigned(std::lround((upper[d] - lower[d]) / dx)));
@@ -94,7 +96,7 @@ namespace heart::ep
 
   void Monodomain::create_from_mesh(const TetMesh &case_mesh, const std::array<PointField, 3> &frame)
   {
-    Timers::Scope scope(timers.section("mesh()"));
+    Timers::Scope scope(timers.section("mesh"));
     vertex_frame = frame;
     for (const PointField &f : frame)
       if (f.values.size() != 3 * case_mesh.points.size())
@@ -407,6 +409,37 @@ namespace heart::ep
                          " s: " + e.what());
         }
       iterations = control.last_step();
+    }
+    gather_potential();
+  }
+
+  void Monodomain::save(CheckpointWriter &out) const
+  {
+    // The potential in V as the solver holds it (v_mV follows from it).
+    const std::size_t   n = v_mV.size(), components = 1 + ionic->n_states();
+    std::vector<double> values(n * components);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      values[i * components] = v(owned().nth_index_in_set(i));
+      for (unsigned int k = 0; k < ionic->n_states(); ++k)
+        values[i * components + 1 + k] = (*states)[k][i];
+    }
+    out.add_field("monodomain potential and ionic states", node_ids(), values, unsigned(components));
+  }
+
+  void Monodomain::restore(const CheckpointReader &in)
+  {
+    const std::size_t         n = v_mV.size(), components = 1 + ionic->n_states();
+    const std::vector<double> values =
+      in.get_field("monodomain potential and ionic states", node_ids(), unsigned(components));
+    {
+      LocalArray vl(v);
+      for (std::size_t i = 0; i < n; ++i)
+      {
+        vl[i] = values[i * components];
+        for (unsigned int k = 0; k < ionic->n_states(); ++k)
+          (*states)[k][i] = values[i * components + 1 + k];
+      }
     }
     gather_potential();
   }

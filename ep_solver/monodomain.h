@@ -22,6 +22,12 @@
 #include <string>
 #include <vector>
 
+namespace heart
+{
+  class CheckpointWriter;
+  class CheckpointReader;
+}
+
 namespace heart::ep
 {
   using dealii::Point;
@@ -91,6 +97,13 @@ namespace heart::ep
     /// Every node starts from this potential [mV] and these ionic states (a prepaced cell),
     /// instead of the published initial values. Call after setup().
     void set_uniform_state(double V, const std::vector<double> &state);
+
+    /// The potential and the ionic states of the owned nodes into a checkpoint and back, by
+    /// partition-independent node ids (node_ids()). Call restore() after setup().
+    void save(CheckpointWriter &out) const;
+    void restore(const CheckpointReader &in);
+    /// Ids of the owned nodes, in the order of potential(), that do not depend on the partition.
+    std::vector<std::uint64_t> node_ids() const { return space->owned_node_ids(); }
 
     /// Geometric feedback from a displacement field d (3 values per mesh vertex, P1, of a case
     /// mesh): F = I + ∇d and J = det F per cell replace the uniform F; the matrices, the

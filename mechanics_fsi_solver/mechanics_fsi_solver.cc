@@ -7,6 +7,7 @@
 
 #include "csv_writer.h"
 #include "cavity.h"
+#include "checkpoint.h"
 #include "cavity_link.h"
 #include "ep_link.h"
 #include "flow_driver.h"
@@ -63,14 +64,22 @@ namespace heart::mechanics
   class ShorteningRecord
   {
   public:
-    ShorteningRecord(const LongitudinalShortening &lfs, Logger &logger, const std::string &csv_file)
+    /// With `restart`, the beat under way and the CSV continue from that checkpoint.
+    ShorteningRecord(const LongitudinalShortening &lfs, Logger &logger, const std::string &csv_file,
+                     const CheckpointReader *restart)
       : lfs(lfs), logger(logger)
     {
+      const std::vector<CsvWriter::Column> columns = {{"beat", ""}, {"L_ED", "mm"}, {"L_ES", "mm"}, {"LFS", "%"}};
       if (logger.is_root())
-        csv = std::make_unique<CsvWriter>(csv_file, std::vector<CsvWriter::Column>{{"beat", ""},
-                                                                                  {"L_ED", "mm"},
-                                                                                  {"L_ES", "mm"},
-                                                                                  {"LFS", "%"}});
+        csv = restart ? std::make_unique<CsvWriter>(csv_file, columns,
+                                                    std::uint64_t(restart->get("shortening csv bytes").at(0)))
+                      : std::make_unique<CsvWriter>(csv_file, columns);
+      if (!restart)
+        return;
+      this->lfs.set_state(restart->get("shortening state"));
+      const std::vector<double> b = restart->get("shortening last beat");
+      if (b.size() == 4)
+        last = LongitudinalShortening::Beat{unsigned(b[0]), b[1], b[2], b[3]};
     }
 
     void add(double t, double volume, const Point<3> &apex)
@@ -86,6 +95,14 @@ namespace heart::mechanics
         csv->write_row({double(beat->number), 1e3 * beat->L_ED, 1e3 * beat->L_ES, beat->LFS});
         csv->flush();
       }
+    }
+
+    void save(CheckpointWriter &out) const
+    {
+      out.add("shortening state", lfs.state());
+      out.add("shortening last beat", last ? std::vector<double>{double(last->number), last->L_ED, last->L_ES, last->LFS}
+                                           : std::vector<double>());
+      out.add("shortening csv bytes", {csv ? double(csv->size()) : 0.0});
     }
 
     void summarise(Summary &summary) const
@@ -323,6 +340,9 @@ namespace heart::mechanics
     }
 
     void run(RunContext &context) override;
+    /// The solid's elastodynamics continues from a checkpoint; the quasi-static scenes have no
+    /// time steps to continue, and the fluid and FSI do not checkpoint yet.
+    bool supports_restart() const override { return dynamics && !fluid_only && !monolithic; }
     /// The fluid block alone, on the case's fluid mesh.
     void run_fluid(RunContext &context) const;
     /// Fluid and solid in one system, the fluid mesh moved by ale_solver.
@@ -399,8 +419,22 @@ namespace heart::mechanics
     void run_dynamics(RunContext &context, SolidMechanics &solid, SolidDriver &driver, EpLink *ep,
                       CavityLink *circulation, Summary &summary) const;
     /// The beat-by-beat LFS and its shortening.csv, when the scene names an apex point (null
-    /// otherwise); it has taken the state at t = 0.
-    std::unique_ptr<ShorteningRecord> open_shortening(const RunContext &context, const SolidMechanics &solid) const;
+    /// otherwise); it has taken the state at t = 0, or continues from `restart`.
+    std::unique_ptr<ShorteningRecord> open_shortening(const RunContext &context, const SolidMechanics &solid,
+                                                      const CheckpointReader *restart) const;
+    /// dynamics.csv (root; null elsewhere), new or continued from `restart`.
+    std::unique_ptr<CsvWriter> open_dynamics_csv(const RunContext &context, bool coupled_cavity,
+                                                 const CheckpointReader *restart) const;
+    /// What the time loop continues from after step `step`: the solid's state, the output
+    /// positions and the iteration counts.
+    struct DynamicsOutputs
+    {
+      std::unique_ptr<CsvWriter>        csv;
+      std::unique_ptr<FieldSeries>      series;
+      std::unique_ptr<ShorteningRecord> shortening;
+      unsigned long                     newton = 0, coupling_iterations = 0;
+    };
+    void write_checkpoint(const RunContext &context, long step, SolidDriver &driver, DynamicsOutputs &outputs) const;
     /// One time step's solve: under the current loads, or iterated with circulation_solver on
     /// the cavity pressure. Returns the Newton iterations; `iterations` gets the coupling's.
     unsigned int solve_step(SolidMechanics &solid, SolidDriver &driver, CavityLink *circulation, long step,
@@ -427,16 +461,54 @@ namespace heart::mechanics
     std::string              tension_source = "uniform", tension_expression = "0";
   };
 
-  std::unique_ptr<ShorteningRecord> MechanicsFsiSolver::open_shortening(const RunContext     &context,
-                                                                       const SolidMechanics &solid) const
+  std::unique_ptr<ShorteningRecord> MechanicsFsiSolver::open_shortening(const RunContext       &context,
+                                                                       const SolidMechanics   &solid,
+                                                                       const CheckpointReader *restart) const
   {
     if (apex < 0)
       return nullptr;
     const LongitudinalShortening lfs(vector(points[unsigned(apex)]), vector(origin), context.scene.heartbeat_period(),
                                      context.scene.time_step);
-    auto record = std::make_unique<ShorteningRecord>(lfs, context.logger, context.output_dir + "/shortening.csv");
-    record->add(0, solid.cavity_volume(unsigned(cavity), origin, cavity_subdomain), solid.deformed()[unsigned(apex)]);
+    auto record = std::make_unique<ShorteningRecord>(lfs, context.logger, context.output_dir + "/shortening.csv", restart);
+    if (!restart)
+      record->add(0, solid.cavity_volume(unsigned(cavity), origin, cavity_subdomain), solid.deformed()[unsigned(apex)]);
     return record;
+  }
+
+  std::unique_ptr<CsvWriter> MechanicsFsiSolver::open_dynamics_csv(const RunContext &context, bool coupled_cavity,
+                                                                   const CheckpointReader *restart) const
+  {
+    if (!context.logger.is_root())
+      return nullptr;
+    std::vector<CsvWriter::Column> columns = {{"t", "s"}};
+    for (const auto &name : names)
+      for (const char c : std::string("xyz"))
+        columns.push_back({name + "_" + c, "m"});
+    if (cavity >= 0)
+      columns.push_back({"cavity_volume", "mL"});
+    if (coupled_cavity)
+      columns.insert(columns.end(), {{"cavity_pressure", "mmHg"}, {"cavity_iterations", ""}});
+    columns.push_back({"kinetic_energy", "J"});
+    columns.push_back({"strain_energy", "J"});
+    columns.push_back({"newton_iterations", ""});
+    const std::string path = context.output_dir + "/dynamics.csv";
+    return restart ? std::make_unique<CsvWriter>(path, columns, std::uint64_t(restart->get("dynamics csv bytes").at(0)))
+                   : std::make_unique<CsvWriter>(path, columns);
+  }
+
+  void MechanicsFsiSolver::write_checkpoint(const RunContext &context, long step, SolidDriver &driver,
+                                            DynamicsOutputs &outputs) const
+  {
+    Timers::Scope    scope(context.timers.section("checkpoint"));
+    CheckpointWriter out(context.comm, checkpoint_folder(context.output_dir), context.participant, step,
+                         step * context.scene.time_step);
+    driver.save(out);
+    outputs.series->save(out);
+    if (outputs.shortening)
+      outputs.shortening->save(out);
+    out.add("dynamics csv bytes", {outputs.csv ? double(outputs.csv->size()) : 0.0});
+    out.add("iteration counts", {double(outputs.newton), double(outputs.coupling_iterations)});
+    out.commit();
   }
 
   SolidCase MechanicsFsiSolver::read_case() const
@@ -585,41 +657,44 @@ namespace heart::mechanics
     const long   n_steps = context.scene.n_steps();
     if (remove_loads)
       solid.remove_loads();
-    driver.start_time_stepping(dt);
+    std::unique_ptr<CheckpointReader> restart;
+    if (context.restart_step)
+      restart = std::make_unique<CheckpointReader>(context.comm, checkpoint_folder(context.output_dir),
+                                                   context.participant, *context.restart_step);
+    if (restart)
+      driver.restore(*restart, dt);
+    else
+      driver.start_time_stepping(dt);
+    const long first = restart ? long(restart->step()) + 1 : 1;
     if (ep)
-      ep->send_displacement(0); // d^0, the end of the ramp
-    if (circulation)
+      ep->send_displacement(first - 1); // d^0 is the end of the ramp
+    if (circulation && !restart)
       circulation->send_initial_volume(solid.cavity_volume(unsigned(cavity), origin, cavity_subdomain));
     dealii::FunctionParser<3> tension(1);
     if (tension_source == "function")
       tension.initialize("x,y,z,t", tension_expression, {}, true);
 
-    std::unique_ptr<CsvWriter> csv;
-    if (context.logger.is_root())
-    {
-      std::vector<CsvWriter::Column> columns = {{"t", "s"}};
-      for (const auto &name : names)
-        for (const char c : std::string("xyz"))
-          columns.push_back({name + "_" + c, "m"});
-      if (cavity >= 0)
-        columns.push_back({"cavity_volume", "mL"});
-      if (circulation)
-        columns.insert(columns.end(), {{"cavity_pressure", "mmHg"}, {"cavity_iterations", ""}});
-      columns.push_back({"kinetic_energy", "J"});
-      columns.push_back({"strain_energy", "J"});
-      columns.push_back({"newton_iterations", ""});
-      csv = std::make_unique<CsvWriter>(context.output_dir + "/dynamics.csv", columns);
-    }
+    DynamicsOutputs outputs;
+    outputs.csv = open_dynamics_csv(context, circulation, restart.get());
     // Not fields.pvd: in a coupled scene that is ep_solver's series (which carries d too).
-    FieldSeries series(context.comm, context.output_dir, "displacement");
-    const auto  output = [&](double t, long index) {
-      series.add(t, solid.write(series.directory(), "displacement", unsigned(index), t));
+    outputs.series    = std::make_unique<FieldSeries>(context.comm, context.output_dir, "displacement");
+    const auto output = [&](double t, long index) {
+      outputs.series->add(t, solid.write(outputs.series->directory(), "displacement", unsigned(index), t));
     };
-    output(0.0, 0);
-    const auto shortening = open_shortening(context, solid);
-    auto          progress = context.make_progress(n_steps, n_steps * dt);
-    unsigned long newton = 0, coupling_iterations = 0;
-    for (long step = 1; step <= n_steps; ++step)
+    if (restart)
+    {
+      outputs.series->restore(*restart);
+      const std::vector<double> counts = restart->get("iteration counts");
+      outputs.newton                   = (unsigned long)counts.at(0);
+      outputs.coupling_iterations      = (unsigned long)counts.at(1);
+      context.logger.info("continuing from " + restart->file() + " (step " + std::to_string(restart->step()) + ")");
+    }
+    else
+      output(0.0, 0);
+    outputs.shortening = open_shortening(context, solid, restart.get());
+    restart.reset();
+    auto progress = context.make_progress(n_steps, n_steps * dt);
+    for (long step = first; step <= n_steps; ++step)
     {
       coupling::set_current_step(step);
       const double t = step * dt;
@@ -630,14 +705,14 @@ namespace heart::mechanics
       unsigned int       iterations = 0;
       const unsigned int newton_here = solve_step(solid, driver, circulation, step, iterations); // d^{n+1}
       driver.accept_step();
-      newton += newton_here;
-      coupling_iterations += iterations;
+      outputs.newton += newton_here;
+      outputs.coupling_iterations += iterations;
       if (ep && step < n_steps)
         ep->send_displacement(step);
       const std::vector<Point<3>> moved = solid.deformed();
       const double volume = cavity >= 0 ? solid.cavity_volume(cavity, origin, cavity_subdomain) : 0;
       const auto [kinetic, strain] = solid.energies();
-      if (csv)
+      if (outputs.csv)
       {
         std::vector<double> row = {t};
         for (std::size_t k = 0; k < names.size(); ++k)
@@ -647,20 +722,22 @@ namespace heart::mechanics
         if (circulation)
           row.insert(row.end(), {circulation->pressure() / coupling::pascal_per_mmHg, double(iterations)});
         row.insert(row.end(), {kinetic, strain, double(newton_here)});
-        csv->write_row(row);
+        outputs.csv->write_row(row);
       }
       if (step % context.scene.output_every == 0)
         output(t, step / context.scene.output_every);
-      if (shortening)
-        shortening->add(t, volume, moved[unsigned(apex)]);
+      if (outputs.shortening)
+        outputs.shortening->add(t, volume, moved[unsigned(apex)]);
+      if (context.checkpoint_due(step, step == n_steps))
+        write_checkpoint(context, step, driver, outputs);
       progress->update(step, t);
     }
-    if (shortening)
-      shortening->summarise(summary);
+    if (outputs.shortening)
+      outputs.shortening->summarise(summary);
     summary.add("time_steps", double(n_steps));
-    summary.add("newton_iterations_per_step", n_steps > 0 ? double(newton) / n_steps : 0.0);
+    summary.add("newton_iterations_per_step", n_steps > 0 ? double(outputs.newton) / n_steps : 0.0);
     if (circulation)
-      summary.add("cavity_iterations_per_step", n_steps > 0 ? double(coupling_iterations) / n_steps : 0.0);
+      summary.add("cavity_iterations_per_step", n_steps > 0 ? double(outputs.coupling_iterations) / n_steps : 0.0);
     progress->finish("done");
   }
 
@@ -751,15 +828,18 @@ namespace heart::mechanics
                         std::to_string(p.degree) + " DoFs, " + std::to_string(solid.stress_points()) +
                         " stress point(s) per cell, " + std::to_string(p.load_steps) + " load steps");
     const double volume_before = cavity >= 0 ? solid.cavity_volume(cavity, origin, cavity_subdomain) : 0;
-    // The ramp's progress: the load factor, in thousandths.
+    // The ramp's progress: the load factor, in thousandths. A restart continues the time steps
+    // after it from the checkpoint; its figures are in summary.json already.
     std::vector<NewtonRecord> records;
+    const bool                ramp = !context.restart_step;
+    if (ramp)
     {
       auto ramp_progress = context.make_progress(1000, 1.0);
       records            = driver.ramp([&](const std::string &line) { context.logger.info(line); },
                                       [&](double load) { ramp_progress->update((unsigned long)(1000 * load), load); });
       ramp_progress->finish("ramp done");
     }
-    if (unloading_iterations > 0)
+    if (unloading_iterations > 0 && ramp)
     {
       // Reloading the unloaded configuration must give back the case mesh.
       const double off = mismatch(reference.mesh.points, solid.vertex_displacements(), loaded.mesh.points);
@@ -792,9 +872,12 @@ namespace heart::mechanics
     summary.add("element_degree", double(p.degree));
     summary.add("vertices", double(solid.n_vertices()));
     summary.add("dofs", double(solid.n_dofs()));
-    summary.add("load_steps", double(records.size()));
-    summary.add("newton_iterations", double(newton));
-    summary.add("gmres_iterations_per_newton", newton ? double(linear) / newton : 0.0);
+    if (ramp)
+    {
+      summary.add("load_steps", double(records.size()));
+      summary.add("newton_iterations", double(newton));
+      summary.add("gmres_iterations_per_newton", newton ? double(linear) / newton : 0.0);
+    }
     summary.add("kappa_Pa", p.guccione.kappa);
     if (cavity >= 0)
     {

@@ -1,5 +1,8 @@
 #include "longitudinal_shortening.h"
 
+#include <stdexcept>
+#include <string>
+
 #include "errors.h"
 
 #include <algorithm>
@@ -57,5 +60,24 @@ namespace heart::mechanics
     volumes.erase(volumes.begin(), volumes.end() - 1);
     lengths.erase(lengths.begin(), lengths.end() - 1);
     return done;
+  }
+
+  std::vector<double> LongitudinalShortening::state() const
+  {
+    std::vector<double> flat = {double(beat)};
+    flat.insert(flat.end(), volumes.begin(), volumes.end());
+    flat.insert(flat.end(), lengths.begin(), lengths.end());
+    return flat;
+  }
+
+  void LongitudinalShortening::set_state(const std::vector<double> &flat)
+  {
+    if (flat.empty() || flat.size() % 2 == 0)
+      throw std::invalid_argument("LongitudinalShortening::set_state: " + std::to_string(flat.size()) +
+                                  " values are no beat number with pairs of samples");
+    const std::size_t n = (flat.size() - 1) / 2;
+    beat                = unsigned(flat[0]);
+    volumes.assign(flat.begin() + 1, flat.begin() + 1 + n);
+    lengths.assign(flat.begin() + 1 + n, flat.end());
   }
 } // namespace heart::mechanics

@@ -35,6 +35,9 @@ namespace heart::mechanics
     /// Takes the state at time t (a multiple of the time step, from 0 on); returns the beat that
     /// this sample ends, if it ends one.
     std::optional<Beat> add_sample(double t, double volume, const Vector &apex_now);
+    /// The beat under way (its number and samples), for a checkpoint, and back.
+    std::vector<double> state() const;
+    void                set_state(const std::vector<double> &flat);
 
   private:
     Vector              base, axis;

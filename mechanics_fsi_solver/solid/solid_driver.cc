@@ -1,5 +1,7 @@
 #include "solid_driver.h"
 
+#include "checkpoint.h"
+
 #include "errors.h"
 
 #include <algorithm>
@@ -113,6 +115,20 @@ namespace heart::mechanics
     linear.reuse_factorisation(true);
     steps_taken    = 0;
     step_reference = 0;
+  }
+
+  void SolidDriver::save(CheckpointWriter &out)
+  {
+    solid.save(out);
+    out.add("solid steps taken", {double(steps_taken)});
+    linear.reuse_factorisation(true);
+  }
+
+  void SolidDriver::restore(const CheckpointReader &in, double dt)
+  {
+    start_time_stepping(dt);
+    solid.restore(in);
+    steps_taken = long(in.get("solid steps taken").at(0));
   }
 
   NewtonRecord SolidDriver::solve_step()

@@ -34,6 +34,11 @@ namespace heart::mechanics
     /// converge is an error naming the step.
     NewtonRecord solve_step();
     void         accept_step();
+    /// The time-stepping state into a checkpoint. The next solve refactors the LU, as the
+    /// first solve of a run restarted there does, so that both go on alike.
+    void save(CheckpointWriter &out);
+    /// Continues time stepping of steps dt from a checkpoint instead of the ramp's equilibrium.
+    void restore(const CheckpointReader &in, double dt);
 
   private:
     /// Newton at the block's current load; false (and d restored) if it does not converge.

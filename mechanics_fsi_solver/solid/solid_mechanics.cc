@@ -1,5 +1,7 @@
 #include "solid_mechanics.h"
 
+#include "checkpoint.h"
+
 #include "fibre_rules.h"
 
 #include "dealii_mesh.h"
@@ -476,6 +478,35 @@ namespace heart::mechanics
     previous         = displacement;
     ghosted_previous = previous;
     ghosted_older    = older;
+  }
+
+  void SolidMechanics::save(CheckpointWriter &out) const
+  {
+    const std::vector<std::uint64_t> ids = space->owned_node_ids();
+    for (const auto &[name, v] : {std::pair{"solid d^n", &previous}, std::pair{"solid d^n-1", &older}})
+    {
+      std::vector<double> values(ids.size());
+      for (std::size_t i = 0; i < ids.size(); ++i)
+        values[i] = (*v)(owned().nth_index_in_set(i));
+      out.add_field(name, ids, values, 1);
+    }
+  }
+
+  void SolidMechanics::restore(const CheckpointReader &in)
+  {
+    if (!time_stepping())
+      throw RunError("SolidMechanics::restore: start_time_stepping first");
+    const std::vector<std::uint64_t> ids = space->owned_node_ids();
+    for (const auto &[name, v] : {std::pair{"solid d^n", &previous}, std::pair{"solid d^n-1", &older}})
+    {
+      const std::vector<double> values = in.get_field(name, ids, 1);
+      for (std::size_t i = 0; i < ids.size(); ++i)
+        (*v)(owned().nth_index_in_set(i)) = values[i];
+      v->compress(dealii::VectorOperation::insert);
+    }
+    ghosted_previous = previous;
+    ghosted_older    = older;
+    restore(previous);
   }
 
   void SolidMechanics::set_pressure(unsigned int id, double p)

@@ -24,6 +24,12 @@
 #include <string>
 #include <vector>
 
+namespace heart
+{
+  class CheckpointWriter;
+  class CheckpointReader;
+}
+
 namespace heart::mechanics
 {
   using dealii::Point;
@@ -103,6 +109,10 @@ namespace heart::mechanics
     void start_time_stepping(double dt);
     /// d^{n+1} becomes d^n.
     void accept_step();
+    /// d^n and d^{n-1} of time stepping into a checkpoint, by partition-independent DoF ids,
+    /// and back (after start_time_stepping): d^{n+1}'s Newton starts from d^n as before.
+    void save(CheckpointWriter &out) const;
+    void restore(const CheckpointReader &in);
     bool time_stepping() const { return dt > 0; }
 
     /// The system's layout: the cells' DoFs (cell after cell), the owned nodes' coordinates
