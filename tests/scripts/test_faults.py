@@ -1,8 +1,8 @@
 """Faults injected into a real coupled run (docs/reliability.md): electromechanics_lv (ep_solver,
 mechanics_fsi_solver, circulation_solver) for six steps, with each program in turn killed,
 failing, hanging or sending a NaN after step 3 (HEART_FAULT). Every case must end every process with a non-zero
-code, the launcher must name the failing program and the reason first, and the outputs written
-so far must stay readable."""
+code, the launcher must name the failing program and the reason first, the outputs written
+so far must stay readable, and the run must continue from its last checkpoint (step 2)."""
 
 import csv
 import json
@@ -22,7 +22,7 @@ def short_scene(tmp):
     text = re.sub(r"set Name\s*=.*", "set Name = faults", text)
     text = re.sub(r"set Number of beats\s*=.*", "set Number of beats = 1\n  set End time = 0.006", text)
     text = re.sub(r"set Prepacing beats\s*=.*", "set Prepacing beats = 2", text)
-    text = re.sub(r"set Output every\s*=.*", "set Output every = 1", text)
+    text = re.sub(r"set Output every\s*=.*", "set Output every = 1\n  set Checkpoint every = 2", text)
     return scene(tmp, text, "faults.prm")
 
 
@@ -66,6 +66,11 @@ class InjectedFaults(unittest.TestCase):
                 self.assertRegex(r.stderr, r"channel '\w+' to \w+ \(step 4, iteration \d+\): component \d+"
                                            r"( at the vertex \(.*\) m)? is nan; not sent")
             self.check_outputs(out, path)
+            # The checkpoint of step 2, which every program wrote before the fault, continues the run.
+            r = subprocess.run([PYTHON, LAUNCHER, "run", path, "--restart"], cwd=SOURCE, capture_output=True,
+                               text=True, timeout=600, env=environment(tmp))
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            self.assertIn("checkpoint/ep.step000000002.h5", (out / "logs" / "mpirun.log").read_text())
 
     def check_outputs(self, out, path):
         """What a failed run leaves must stay readable, and no process of it may be left."""
@@ -97,7 +102,9 @@ class InjectedFaults(unittest.TestCase):
                 deadline = time.time() + 300
                 while time.time() < deadline and launch.poll() is None:
                     try:
-                        if json.loads(progress.read_text())["step"] >= 3:
+                        # The time loop's progress (6 steps), not the ramp's (thousandths of the load).
+                        state = json.loads(progress.read_text())
+                        if state["steps"] == 6 and state["step"] >= 3:
                             break
                     except (OSError, ValueError, KeyError):
                         pass
@@ -123,6 +130,11 @@ class InjectedFaults(unittest.TestCase):
                 self.assertLess(seconds, 20.0, stderr)
                 (disk / "filler").unlink()
                 self.check_outputs(out, path)
+                # With room again, the last complete checkpoint continues the run (a checkpoint
+                # cut off by the full disk is never the one read).
+                r = subprocess.run([PYTHON, LAUNCHER, "run", path, "--restart"], cwd=SOURCE, capture_output=True,
+                                   text=True, timeout=600, env=environment(disk))
+                self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
             finally:
                 subprocess.run(["umount", "-l", str(disk)])
 

@@ -175,11 +175,13 @@ class Restart(unittest.TestCase):
             r = run([PYTHON, LAUNCHER, "run", changed, "--restart"], tmp)
             self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
             self.assertIn("Time/Time step", r.stdout + r.stderr)
-            # A program that does not checkpoint yet refuses instead of starting over.
-            ep = subprocess.run([BUILD / "bin" / "ep_solver", SOURCE / "configs" / "ep_niederer.prm", "--restart"],
-                                env=environment(tmp), capture_output=True, text=True, timeout=60)
-            self.assertEqual(ep.returncode, 2, ep.stdout + ep.stderr)
-            self.assertIn("cannot continue this scene from a checkpoint", ep.stdout + ep.stderr)
+            # A program that does not checkpoint the scene yet refuses instead of starting over.
+            fluid = scene(tmp, "subsection Scene\n  set Name = fluid_0d\n  set Participants = circulation:1, mechanics:1\nend\n"
+                               "subsection Circulation\n  set Left heart = fluid\nend\n", "fluid_0d.prm")
+            r = subprocess.run([BUILD / "bin" / "circulation_solver", fluid, "--restart"],
+                               env=environment(tmp), capture_output=True, text=True, timeout=60)
+            self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+            self.assertIn("cannot continue this scene from a checkpoint", r.stdout + r.stderr)
 
 
 class LandBeam(unittest.TestCase):
