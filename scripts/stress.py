@@ -56,9 +56,9 @@ LV_ACTIVE_ELASTANCE = 2.75
 # configs/electromechanics_lv.prm: its a_XB [Pa] and its end-diastolic ramp pressure [Pa].
 SCENE_A_XB, SCENE_EDP = 91.576e6, 650.0
 CASES = [
-    Case("circulation (0D closed loop, RK4)", "configs/circulation.prm", "Time/Time step", 0.8,
+    Case("circulation (0D closed loop, RK4)", "configs/circulation_bucelli2023.prm", "Time/Time step", 0.8,
          ["EDV_mL", "ESV_mL", "p_LV_max_mmHg", "p_AO_mean_mmHg"]),
-    Case("circulation, contractility x 2", "configs/circulation.prm", "Time/Time step", 0.8,
+    Case("circulation, contractility x 2", "configs/circulation_bucelli2023.prm", "Time/Time step", 0.8,
          ["EDV_mL", "ESV_mL", "p_LV_max_mmHg", "p_AO_mean_mmHg"],
          {"Circulation/Left ventricle/E_A": str(2 * LV_ACTIVE_ELASTANCE)}),
     Case("single cell (TTP06, IMEX)", "configs/cell_ttp06_epi.prm", "Time/Time step", 1.0,

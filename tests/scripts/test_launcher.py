@@ -280,12 +280,13 @@ class LandBeam(unittest.TestCase):
 
 
 class CirculationScene(unittest.TestCase):
-    def test_regazzoni2022_scene(self):
+    def test_the_default_scene_is_regazzoni2022(self):
         with TemporaryFolder() as tmp:
-            r = run([PYTHON, LAUNCHER, "run", SOURCE / "configs" / "circulation_regazzoni2022.prm"],
-                    tmp)
+            r = run([PYTHON, LAUNCHER, "run", SOURCE / "configs" / "circulation.prm"], tmp)
             self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
-            out = tmp / "circulation_regazzoni2022"
+            out = tmp / "circulation"
+            self.assertRegex((out / "parameters" / "circulation_solver.prm").read_text(),
+                             r"set Preset\s*= regazzoni2022")
             summary = json.loads((out / "summary.json").read_text())
             for key in ("EDV_mL", "ESV_mL", "SV_mL", "EF_percent", "p_LV_max_mmHg", "p_AO_min_mmHg",
                         "p_AO_mean_mmHg", "p_AO_max_mmHg", "RV_EDV_mL", "RV_ESV_mL"):
