@@ -441,14 +441,16 @@ namespace heart::ep
   void EpSolver::update_displacement(Monodomain &model, dealii::FunctionParser<3> &d, double t) const
   {
     d.set_time(t);
-    const auto         &vertices = model.mesh_vertices();
+    const auto         &vertices = model.local_vertices();
+    const auto         &points   = model.case_mesh().points;
     std::vector<double> values(3 * vertices.size());
     dealii::Vector<double> at(3);
-    for (std::size_t v = 0; v < vertices.size(); ++v)
+    for (std::size_t k = 0; k < vertices.size(); ++k)
     {
-      d.vector_value(Point<3>(vertices[v][0], vertices[v][1], vertices[v][2]), at);
-      for (unsigned int k = 0; k < 3; ++k)
-        values[3 * v + k] = at[k];
+      const Point3 &x = points[vertices[k]];
+      d.vector_value(Point<3>(x[0], x[1], x[2]), at);
+      for (unsigned int c = 0; c < 3; ++c)
+        values[3 * k + c] = at[c];
     }
     model.set_displacement(values);
   }
@@ -679,7 +681,7 @@ namespace heart::ep
     // With mechanics in the scene, d^n comes from it and T_act^{n+1} goes back (docs/architecture.md, the staggered step).
     std::unique_ptr<MechanicsLink> mechanics;
     if (coupled)
-      mechanics = std::make_unique<MechanicsLink>(context, *force, model.case_mesh(), solid_vertex);
+      mechanics = std::make_unique<MechanicsLink>(context, *force, model, solid_vertex);
     probe_nodes = locate_probes(model, context.comm);
     context.logger.info(std::to_string(model.n_cells()) + " tetrahedra, " + std::to_string(model.n_dofs()) +
                         " P" + std::to_string(p.degree) + " nodes, " + std::to_string(model.n_stimulated()) +

@@ -2,16 +2,21 @@
 
 #include "dealii_mesh.h"
 #include "electromechanics.h"
+#include "errors.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 namespace heart::ep
 {
-  MechanicsLink::MechanicsLink(const RunContext &context, const ForceGeneration &force, const TetMesh &lv,
+  MechanicsLink::MechanicsLink(const RunContext &context, const ForceGeneration &force, const Monodomain &monodomain,
                                const std::vector<unsigned int> &solid_vertex)
-    : link(std::make_unique<coupling::Coupling>(context.coupling_settings())), n_mesh_vertices(lv.points.size())
+    : link(std::make_unique<coupling::Coupling>(context.coupling_settings()))
+    , n_local_vertices(monodomain.local_vertices().size())
   {
+    const TetMesh          &lv       = monodomain.case_mesh();
+    const auto             &local    = monodomain.local_vertices();
     const dealii::IndexSet &relevant = force.relevant_nodes();
     const dealii::IndexSet &owned    = force.owned_nodes();
     mesh_vertex                      = vertex_of_dof(force.dofs(), lv, relevant);
@@ -26,7 +31,12 @@ namespace heart::ep
       is_owned.push_back(owned.is_element(dof));
       owned_index.push_back(owned.is_element(dof) ? long(owned.index_within_set(dof)) : -1);
       ids.push_back(solid_vertex[mesh_vertex[k]]);
+      const auto at = std::lower_bound(local.begin(), local.end(), mesh_vertex[k]);
+      local_index.push_back(at != local.end() && *at == mesh_vertex[k] ? long(at - local.begin()) : -1);
     }
+    // The P1 nodes of this rank (owned and ghost) hold every vertex of its cells.
+    if (std::count_if(local_index.begin(), local_index.end(), [](long i) { return i >= 0; }) != long(local.size()))
+      throw RunError("ep_solver: the coupling vertices do not cover the vertices of this rank's cells");
     double shortest = std::numeric_limits<double>::max();
     for (const auto &cell : lv.cells)
       for (unsigned int a = 0; a < 4; ++a)
@@ -45,11 +55,11 @@ namespace heart::ep
   {
     std::vector<double> values;
     link->receive("d", step, 0, values);
-    // Only the vertices of this rank's cells are read by the monodomain.
-    std::vector<double> d(3 * n_mesh_vertices, 0.0);
+    std::vector<double> d(3 * n_local_vertices);
     for (std::size_t k = 0; k < mesh_vertex.size(); ++k)
-      for (unsigned int c = 0; c < 3; ++c)
-        d[3 * mesh_vertex[k] + c] = values[3 * k + c];
+      if (local_index[k] >= 0)
+        for (unsigned int c = 0; c < 3; ++c)
+          d[3 * local_index[k] + c] = values[3 * k + c];
     monodomain.set_displacement(d);
   }
 

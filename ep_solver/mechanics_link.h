@@ -18,7 +18,7 @@ namespace heart::ep
   {
   public:
     /// `solid_vertex[v]`: the solid-mesh vertex of LV vertex v (the partition-independent id).
-    MechanicsLink(const RunContext &context, const ForceGeneration &force, const TetMesh &lv,
+    MechanicsLink(const RunContext &context, const ForceGeneration &force, const Monodomain &monodomain,
                   const std::vector<unsigned int> &solid_vertex);
     /// d^n (tagged `step`, 0 for the initial state) into the monodomain's geometry.
     void receive_displacement(long step, Monodomain &monodomain);
@@ -31,6 +31,9 @@ namespace heart::ep
     std::unique_ptr<coupling::Coupling> link;
     std::vector<unsigned int>           mesh_vertex; ///< per coupling vertex: its LV mesh vertex
     std::vector<long>                   owned_index; ///< per coupling vertex: index among owned nodes, or -1
-    std::size_t                         n_mesh_vertices = 0;
+    /// Per coupling vertex: its place in the monodomain's local vertices, or -1 (a vertex of
+    /// ghost cells only).
+    std::vector<long>                   local_index;
+    std::size_t                         n_local_vertices = 0;
   };
 } // namespace heart::ep

@@ -20,6 +20,7 @@
 #include <deal.II/lac/sparsity_tools.h>
 #include <deal.II/numerics/data_out.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -103,6 +104,20 @@ namespace heart::ep
         throw InputError("Electrophysiology: fibre field '" + f.name + "' has " + std::to_string(f.values.size() / 3) +
                          " vertices; the mesh() has " + std::to_string(case_mesh.points.size()));
     domain = std::make_unique<DistributedMesh>(comm, case_mesh);
+    for (const auto &cell : triangulation().active_cell_iterators())
+      if (cell->is_locally_owned())
+        for (const unsigned int v : mesh().cells[cell->id().get_coarse_cell_id()])
+          own_vertices.push_back(v);
+    std::sort(own_vertices.begin(), own_vertices.end());
+    own_vertices.erase(std::unique(own_vertices.begin(), own_vertices.end()), own_vertices.end());
+  }
+
+  std::size_t Monodomain::local_index(unsigned int v) const
+  {
+    const auto at = std::lower_bound(own_vertices.begin(), own_vertices.end(), v);
+    if (at == own_vertices.end() || *at != v)
+      throw RunError("Monodomain: mesh vertex " + std::to_string(v) + " is not on this rank's cells");
+    return std::size_t(at - own_vertices.begin());
   }
 
   void Monodomain::fibre_frames(const dealii::Triangulation<3>::cell_iterator &cell,
@@ -146,9 +161,9 @@ namespace heart::ep
   {
     if (mesh().cells.empty())
       throw InputError("Electrophysiology: a displacement field needs a case mesh (Mesh = case)");
-    if (d.size() != 3 * mesh().points.size())
+    if (d.size() != 3 * own_vertices.size())
       throw RunError("Monodomain::set_displacement: " + std::to_string(d.size() / 3) + " vertex values for " +
-                     std::to_string(mesh().points.size()) + " vertices");
+                     std::to_string(own_vertices.size()) + " local vertices");
     cell_F.assign(triangulation().n_active_cells(), dealii::unit_symmetric_tensor<3>());
     for (const auto &cell : triangulation().active_cell_iterators())
     {
@@ -157,12 +172,15 @@ namespace heart::ep
       // F = I + ∇d of the linear interpolant: with E = [x1-x0, x2-x0, x3-x0] and
       // D = [d1-d0, d2-d0, d3-d0] (columns), ∇d = D E^-1.
       const auto  &v = mesh().cells[cell->id().get_coarse_cell_id()];
+      std::size_t  at[4];
+      for (unsigned int k = 0; k < 4; ++k)
+        at[k] = local_index(v[k]);
       Tensor<2, 3> E, D;
       for (unsigned int k = 0; k < 3; ++k)
         for (unsigned int i = 0; i < 3; ++i)
         {
           E[i][k] = mesh().points[v[k + 1]][i] - mesh().points[v[0]][i];
-          D[i][k] = d[3 * v[k + 1] + i] - d[3 * v[0] + i];
+          D[i][k] = d[3 * at[k + 1] + i] - d[3 * at[0] + i];
         }
       const Tensor<2, 3> F = dealii::unit_symmetric_tensor<3>() + D * dealii::invert(E);
       if (!(dealii::determinant(F) > 0))
@@ -498,7 +516,7 @@ namespace heart::ep
         for (unsigned int v = 0; v < 4; ++v)
           for (unsigned int c = 0; c < 3; ++c)
             if (const auto dof = cell->vertex_dof_index(v, c); mine.is_element(dof))
-              values(dof) = vertex_displacement[3 * mesh().cells[cell->id().get_coarse_cell_id()][v] + c];
+              values(dof) = vertex_displacement[3 * local_index(mesh().cells[cell->id().get_coarse_cell_id()][v]) + c];
     values.compress(dealii::VectorOperation::insert);
     out.reinit(mine, displacement_space->relevant(), comm);
     out = values;

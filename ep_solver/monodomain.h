@@ -105,15 +105,16 @@ namespace heart::ep
     /// Ids of the owned nodes, in the order of potential(), that do not depend on the partition.
     std::vector<std::uint64_t> node_ids() const { return space->owned_node_ids(); }
 
-    /// Geometric feedback from a displacement field d (3 values per mesh vertex, P1, of a case
-    /// mesh): F = I + ∇d and J = det F per cell replace the uniform F; the matrices, the
-    /// stimulus load and the preconditioner are rebuilt. An inverted cell (J <= 0) is an error
-    /// naming its position.
+    /// Geometric feedback from a displacement field d (P1, of a case mesh), 3 values per entry
+    /// of local_vertices(): F = I + ∇d and J = det F per cell replace the uniform F; the
+    /// matrices, the stimulus load and the preconditioner are rebuilt. An inverted cell (J <= 0)
+    /// is an error naming its position.
     void set_displacement(const std::vector<double> &displacement);
     /// The case mesh (empty for slabs).
     const TetMesh &case_mesh() const { return mesh(); }
-    /// The mesh vertices (case meshes), where a displacement field is given.
-    const std::vector<Point3> &mesh_vertices() const { return mesh().points; }
+    /// The mesh vertices of this rank's cells, sorted: where a displacement field is given, so
+    /// that no rank holds a field of the whole mesh in the time loop.
+    const std::vector<unsigned int> &local_vertices() const { return own_vertices; }
     /// One substep (dt / N_EP) from t: the ionic model at v^n, then the linear solve.
     void substep(double t);
     unsigned int n_substeps() const { return substeps; }
@@ -198,8 +199,12 @@ namespace heart::ep
     std::vector<Point<3>>                       points;
     std::array<PointField, 3>                   vertex_frame; ///< f0, s0, n0 per mesh vertex
     std::vector<Tensor<2, 3>>                   cell_F;       ///< per active cell; empty: uniform F
-    /// The last displacement d^n at the mesh vertices (of this rank's cells; empty without
-    /// mechanics), written with the fields as a P1 vector so that ParaView can warp them by it.
+    /// Where mesh vertex v is in local_vertices() (v must be one of them).
+    std::size_t local_index(unsigned int v) const;
+
+    std::vector<unsigned int>                   own_vertices; ///< local_vertices()
+    /// The last displacement d^n at local_vertices() (empty without mechanics), written with the
+    /// fields as a P1 vector so that ParaView can warp them by it.
     std::vector<double>                         vertex_displacement;
     std::unique_ptr<SimplexSpace>               displacement_space; ///< P1 vectors, for d^n
     Stimulus                                 stimulus;

@@ -10,15 +10,17 @@ namespace heart::mechanics
   EpLink::EpLink(coupling::Coupling &coupling, const SolidMechanics &s)
     : solid(s), link(coupling)
   {
-    const TetMesh    &mesh = solid.reference_mesh();
+    // A vertex of an LV cell of any rank (set-up only: every rank holds the serial mesh here), so
+    // that the rank owning its DoFs lists it even where its own cells there are not LV.
+    const TetMesh &mesh = solid.reference_mesh();
     std::vector<char> lv(mesh.points.size(), 0);
     for (std::size_t c = 0; c < mesh.cells.size(); ++c)
       if (mesh.materials[c] == tags::solid_lv)
         for (const auto v : mesh.cells[c])
           lv[v] = 1;
-    std::vector<unsigned int> local;
-    std::vector<char>         owned_all, owned;
-    solid.local_vertices(local, owned_all);
+    const std::vector<unsigned int> &local     = solid.local_vertices();
+    const std::vector<char>          owned_all = solid.owned_local_vertices();
+    std::vector<char>                owned;
     std::vector<coupling::Point> points;
     std::vector<long>            ids;
     double                       shortest = std::numeric_limits<double>::max();
@@ -26,6 +28,7 @@ namespace heart::mechanics
       if (lv[local[k]])
       {
         vertices.push_back(local[k]);
+        slot.push_back(k);
         owned.push_back(owned_all[k]);
         const auto &x = mesh.points[local[k]];
         points.push_back({{x[0], x[1], x[2]}});
@@ -43,8 +46,8 @@ namespace heart::mechanics
     link.add_mesh("lv", points, owned, ids, shortest);
     for (const auto &c : coupling::electromechanics_channels())
       link.add_channel(c);
-    tension.assign(mesh.points.size(), 0.0);
-    stiffness.assign(mesh.points.size(), 0.0);
+    tension.assign(local.size(), 0.0);
+    stiffness.assign(local.size(), 0.0);
   }
 
   void EpLink::send_displacement(long step)
@@ -58,8 +61,8 @@ namespace heart::mechanics
     link.receive("T_act", step, 0, values);
     for (std::size_t k = 0; k < vertices.size(); ++k)
     {
-      tension[vertices[k]]   = values[2 * k];
-      stiffness[vertices[k]] = values[2 * k + 1];
+      tension[slot[k]]   = values[2 * k];
+      stiffness[slot[k]] = values[2 * k + 1];
     }
     target.set_active_tension(tension, stiffness);
   }

@@ -26,6 +26,7 @@ namespace heart::mechanics
     const SolidMechanics                 &solid;
     coupling::Coupling                   &link;
     std::vector<unsigned int>             vertices; ///< mesh vertices of the LV, local to this rank
-    std::vector<double>                   tension, stiffness; ///< per mesh vertex
+    std::vector<std::size_t>              slot; ///< per coupling vertex: its entry in the solid's local vertices
+    std::vector<double>                   tension, stiffness; ///< per local vertex of the solid
   };
 } // namespace heart::mechanics

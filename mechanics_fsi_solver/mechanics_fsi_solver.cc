@@ -439,7 +439,7 @@ namespace heart::mechanics
     /// the cavity pressure. Returns the Newton iterations; `iterations` gets the coupling's.
     unsigned int solve_step(SolidMechanics &solid, SolidDriver &driver, CavityLink *circulation, long step,
                             unsigned int &iterations) const;
-    /// T_act at every mesh vertex of the LV (0 elsewhere) from the Active tension function at t.
+    /// T_act at the solid's local vertices of the LV (0 elsewhere) from the Active tension function at t.
     std::vector<double> tension_at(const SolidMechanics &solid, dealii::FunctionParser<3> &f, double t) const;
 
     SolidParameters          p;
@@ -623,13 +623,17 @@ namespace heart::mechanics
   std::vector<double> MechanicsFsiSolver::tension_at(const SolidMechanics &solid, dealii::FunctionParser<3> &f,
                                                      double t) const
   {
-    const TetMesh      &mesh = solid.reference_mesh();
-    std::vector<double> T(mesh.points.size(), 0.0);
+    const TetMesh           &mesh     = solid.reference_mesh();
+    const auto              &vertices = solid.local_vertices();
+    const std::vector<char>  lv       = solid.local_vertices_of(tags::solid_lv);
+    std::vector<double>      T(vertices.size(), 0.0);
     f.set_time(t);
-    for (std::size_t c = 0; c < mesh.cells.size(); ++c)
-      if (mesh.materials[c] == tags::solid_lv)
-        for (const auto v : mesh.cells[c])
-          T[v] = f.value(Point<3>(mesh.points[v][0], mesh.points[v][1], mesh.points[v][2]));
+    for (std::size_t k = 0; k < vertices.size(); ++k)
+      if (lv[k])
+      {
+        const Point3 &x = mesh.points[vertices[k]];
+        T[k]            = f.value(Point<3>(x[0], x[1], x[2]));
+      }
     return T;
   }
 

@@ -62,6 +62,14 @@ namespace heart::mechanics
       throw InputError("Mechanics/Clamped boundaries: no face of the mesh carries these ids, and there are no "
                        "Robin springs: the solid would float (rigid-body motion)");
 
+    own_vertices.clear();
+    for (const auto &cell : dofs().active_cell_iterators())
+      if (cell->is_locally_owned())
+        for (const unsigned int v : mesh().cells[cell->id().get_coarse_cell_id()])
+          own_vertices.push_back(v);
+    std::sort(own_vertices.begin(), own_vertices.end());
+    own_vertices.erase(std::unique(own_vertices.begin(), own_vertices.end()), own_vertices.end());
+
     displacement.reinit(owned(), comm);
     ghosted.reinit(owned(), relevant(), comm);
     const unsigned int n = fe().n_dofs_per_cell();
@@ -251,8 +259,10 @@ namespace heart::mechanics
         double          T = 0, K_act = 0;
         for (unsigned int c = 0; c < 4; ++c)
         {
-          T += lambda[c] * vertex_tension[v[c]];
-          K_act += stabilised ? lambda[c] * vertex_stiffness[v[c]] : 0.0;
+          const std::size_t at = std::size_t(
+            std::lower_bound(own_vertices.begin(), own_vertices.end(), v[c]) - own_vertices.begin());
+          T += lambda[c] * vertex_tension[at];
+          K_act += stabilised ? lambda[c] * vertex_stiffness[at] : 0.0;
         }
         double lambda_ref = 1;
         if (K_act != 0)
@@ -519,27 +529,35 @@ namespace heart::mechanics
 
   void SolidMechanics::set_active_tension(const std::vector<double> &tension, const std::vector<double> &stiffness)
   {
-    if (tension.size() != mesh().points.size() || (!stiffness.empty() && stiffness.size() != mesh().points.size()))
+    if (tension.size() != own_vertices.size() || (!stiffness.empty() && stiffness.size() != own_vertices.size()))
       throw RunError("SolidMechanics::set_active_tension: " + std::to_string(tension.size()) + " values for " +
-                     std::to_string(mesh().points.size()) + " vertices");
+                     std::to_string(own_vertices.size()) + " local vertices");
     vertex_tension   = tension;
     vertex_stiffness = stiffness;
   }
 
-  void SolidMechanics::local_vertices(std::vector<unsigned int> &vertices, std::vector<char> &owned_here) const
+  std::vector<char> SolidMechanics::owned_local_vertices() const
   {
-    std::map<unsigned int, char> found;
+    std::vector<char> mine(own_vertices.size(), 0);
     for (const auto &cell : dofs().active_cell_iterators())
       if (cell->is_locally_owned())
         for (unsigned int v = 0; v < 4; ++v)
-          found[mesh().cells[cell->id().get_coarse_cell_id()][v]] = owned().is_element(cell->vertex_dof_index(v, 0));
-    vertices.clear();
-    owned_here.clear();
-    for (const auto &[vertex, mine] : found)
-    {
-      vertices.push_back(vertex);
-      owned_here.push_back(mine);
-    }
+        {
+          const auto at = std::lower_bound(own_vertices.begin(), own_vertices.end(),
+                                           mesh().cells[cell->id().get_coarse_cell_id()][v]);
+          mine[std::size_t(at - own_vertices.begin())] = owned().is_element(cell->vertex_dof_index(v, 0));
+        }
+    return mine;
+  }
+
+  std::vector<char> SolidMechanics::local_vertices_of(unsigned int material) const
+  {
+    std::vector<char> in(own_vertices.size(), 0);
+    for (const auto &cell : dofs().active_cell_iterators())
+      if (cell->is_locally_owned() && cell->material_id() == material)
+        for (const unsigned int v : mesh().cells[cell->id().get_coarse_cell_id()])
+          in[std::size_t(std::lower_bound(own_vertices.begin(), own_vertices.end(), v) - own_vertices.begin())] = 1;
+    return in;
   }
 
   std::vector<double> SolidMechanics::displacement_at(const std::vector<unsigned int> &vertices) const

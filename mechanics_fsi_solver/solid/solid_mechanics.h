@@ -123,14 +123,18 @@ namespace heart::mechanics
     dealii::PETScWrappers::MPI::Vector                  owned_vector() const { return space->owned_vector(); }
     /// The follower pressure on boundary `id` [Pa] from now on (the cavity coupling).
     void set_pressure(unsigned int id, double p);
-    /// The active tension field T_act^{n+1} [Pa] and active stiffness K_act [Pa] per mesh vertex
-    /// (mesh order; only the vertices of locally owned LV cells are read). They replace the
-    /// uniform Active tension; with K_act the stabilised tension T_act + K_act (λ - λ_ref),
+    /// The active tension field T_act^{n+1} [Pa] and active stiffness K_act [Pa], one value per
+    /// entry of local_vertices() (only those of locally owned LV cells are read), so that no
+    /// rank holds a field of the whole mesh in the time loop. They replace the uniform Active
+    /// tension; with K_act the stabilised tension T_act + K_act (λ - λ_ref),
     /// λ_ref = 2 λ^n - λ^{n-1}, is used (docs/activation.md).
     void set_active_tension(const std::vector<double> &tension, const std::vector<double> &stiffness);
-    /// For vertex fields: the mesh vertices of the locally owned cells' vertices, each once
-    /// (sorted), and whether this rank owns each one's degrees of freedom.
-    void local_vertices(std::vector<unsigned int> &vertices, std::vector<char> &owned_here) const;
+    /// The sorted mesh vertices of the locally owned cells (set_active_tension's order).
+    const std::vector<unsigned int> &local_vertices() const { return own_vertices; }
+    /// Per entry of local_vertices(): whether a locally owned cell of that material holds it.
+    std::vector<char> local_vertices_of(unsigned int material) const;
+    /// Per entry of local_vertices(): whether this rank owns its degrees of freedom.
+    std::vector<char> owned_local_vertices() const;
     /// The displacement at the given mesh vertices (which must be vertices of locally owned
     /// cells), 3 per vertex.
     std::vector<double> displacement_at(const std::vector<unsigned int> &vertices) const;
@@ -222,7 +226,8 @@ namespace heart::mechanics
     /// Elastodynamics: step length (0: quasi-static), d^n and d^{n-1} (owned and ghosted).
     double                                               dt = 0;
     dealii::PETScWrappers::MPI::Vector                   previous, older, ghosted_previous, ghosted_older;
-    std::vector<double>                                  vertex_tension, vertex_stiffness;
+    std::vector<unsigned int>                            own_vertices; ///< local_vertices()
+    std::vector<double>                                  vertex_tension, vertex_stiffness; ///< per own vertex
     ReferenceCells                                       reference;
     /// Boundary faces (reference cell, face) that can carry a pressure or a spring.
     std::vector<LoadedFace>                              loaded_faces;
