@@ -43,6 +43,18 @@ namespace heart
       dealii::TriangulationDescription::Utilities::create_description_from_triangulation(generated, comm));
   }
 
+  std::vector<unsigned int> DistributedMesh::local_vertices() const
+  {
+    std::vector<unsigned int> vertices;
+    for (const auto &cell : tria.active_cell_iterators())
+      if (cell->is_locally_owned())
+        for (const unsigned int v : cell_vertices(cell->id().get_coarse_cell_id()))
+          vertices.push_back(v);
+    std::sort(vertices.begin(), vertices.end());
+    vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+    return vertices;
+  }
+
   SimplexSpace::SimplexSpace(const DistributedMesh &mesh, unsigned int degree, unsigned int components)
     : distributed(mesh)
     , element(dealii::FE_SimplexP<3>(degree), components)

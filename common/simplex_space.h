@@ -46,6 +46,9 @@ namespace heart
       return serial.cells.empty() ? generated_cells[coarse] : serial.cells[coarse];
     }
     std::size_t n_vertices() const { return n_serial_vertices; }
+    /// The serial mesh's vertices of the locally owned cells, each once, sorted: where a rank
+    /// holds vertex fields without holding one of the whole mesh.
+    std::vector<unsigned int> local_vertices() const;
 
   private:
     MPI_Comm                                             communicator;

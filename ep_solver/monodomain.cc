@@ -103,13 +103,8 @@ namespace heart::ep
       if (f.values.size() != 3 * case_mesh.points.size())
         throw InputError("Electrophysiology: fibre field '" + f.name + "' has " + std::to_string(f.values.size() / 3) +
                          " vertices; the mesh() has " + std::to_string(case_mesh.points.size()));
-    domain = std::make_unique<DistributedMesh>(comm, case_mesh);
-    for (const auto &cell : triangulation().active_cell_iterators())
-      if (cell->is_locally_owned())
-        for (const unsigned int v : mesh().cells[cell->id().get_coarse_cell_id()])
-          own_vertices.push_back(v);
-    std::sort(own_vertices.begin(), own_vertices.end());
-    own_vertices.erase(std::unique(own_vertices.begin(), own_vertices.end()), own_vertices.end());
+    domain       = std::make_unique<DistributedMesh>(comm, case_mesh);
+    own_vertices = domain->local_vertices();
   }
 
   std::size_t Monodomain::local_index(unsigned int v) const

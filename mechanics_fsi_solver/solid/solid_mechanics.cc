@@ -62,13 +62,7 @@ namespace heart::mechanics
       throw InputError("Mechanics/Clamped boundaries: no face of the mesh carries these ids, and there are no "
                        "Robin springs: the solid would float (rigid-body motion)");
 
-    own_vertices.clear();
-    for (const auto &cell : dofs().active_cell_iterators())
-      if (cell->is_locally_owned())
-        for (const unsigned int v : mesh().cells[cell->id().get_coarse_cell_id()])
-          own_vertices.push_back(v);
-    std::sort(own_vertices.begin(), own_vertices.end());
-    own_vertices.erase(std::unique(own_vertices.begin(), own_vertices.end()), own_vertices.end());
+    own_vertices = domain->local_vertices();
 
     displacement.reinit(owned(), comm);
     ghosted.reinit(owned(), relevant(), comm);
