@@ -91,8 +91,9 @@ namespace heart::circulation
     }
 
     void run(RunContext &context) override;
-    /// The fluid's coupling is not checkpointed yet.
-    bool supports_restart() const override { return left_heart != "fluid"; }
+    /// Every mode continues from a checkpoint (coupled to the fluid the exchange is explicit:
+    /// the 0D state is all there is).
+    bool supports_restart() const override { return true; }
 
   private:
     /// The CSV files, new or continued from the byte sizes of a checkpoint.

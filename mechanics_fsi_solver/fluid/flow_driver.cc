@@ -1,5 +1,7 @@
 #include "flow_driver.h"
 
+#include "checkpoint.h"
+
 #include "errors.h"
 
 #include <functional>
@@ -93,13 +95,17 @@ namespace heart::mechanics
 
   void FlowDriver::run(Summary &summary, CirculationFlowLink *circulation)
   {
-    const double dt = context.scene.time_step;
-    const long   n  = context.scene.n_steps();
-    open_time_series();
-    write_fields(0, 0);
-    auto          progress = context.make_progress(n, n * dt);
+    const double  dt = context.scene.time_step;
+    const long    n  = context.scene.n_steps();
     unsigned long newton_iterations = 0, gmres = 0;
-    for (long step = 1; step <= n; ++step)
+    const long    first = context.restart_step ? read_checkpoint(newton_iterations, gmres) + 1 : 1;
+    if (!context.restart_step)
+    {
+      open_time_series(nullptr);
+      write_fields(0, 0);
+    }
+    auto progress = context.make_progress(n, n * dt);
+    for (long step = first; step <= n; ++step)
     {
       const double t = step * dt;
       fluid.begin_step(t); // d_ALE^{n+1}, u_ALE^{n+1}, p_N(t^{n+1}), Dirichlet data
@@ -112,11 +118,55 @@ namespace heart::mechanics
       fluid.accept_step();
       if (step % context.scene.output_every == 0)
         write_fields(t, unsigned(step / context.scene.output_every));
+      if (context.checkpoint_due(step, step == n))
+        write_checkpoint(step, newton_iterations, gmres);
       progress->update(step, t);
     }
     progress->finish("done");
     if (n > 0)
       summarise(summary, n, newton_iterations, gmres);
+  }
+
+  void FlowDriver::write_checkpoint(long step, unsigned long newton_iterations, unsigned long gmres)
+  {
+    Timers::Scope    scope(context.timers.section("checkpoint"));
+    CheckpointWriter out(context.comm, checkpoint_folder(context.output_dir), context.participant, step,
+                         step * context.scene.time_step);
+    fluid.save(out);
+    if (valves)
+      valves->save(out);
+    series.save(out);
+    out.add("fluid csv bytes", {csv ? double(csv->size()) : 0.0});
+    out.add("fluid counts", {double(newton_iterations), double(gmres),
+                             double(earlier_setups + linear.n_preconditioner_setups())});
+    out.add("fluid run figures", {largest_error, largest_l2, outflow_volume});
+    out.add("fluid last row", last_row);
+    out.commit();
+    fresh_preconditioner = true;
+  }
+
+  long FlowDriver::read_checkpoint(unsigned long &newton_iterations, unsigned long &gmres)
+  {
+    const CheckpointReader in(context.comm, checkpoint_folder(context.output_dir), context.participant,
+                              *context.restart_step);
+    fluid.restore(in, in.step() * context.scene.time_step);
+    if (valves)
+    {
+      valves->restore(in);
+      fluid.update_valve_band(valves->valves(), p.valves.valve_velocity ? valves->opening_rates() : std::vector<double>());
+    }
+    series.restore(in);
+    open_time_series(&in);
+    const std::vector<double> counts = in.get("fluid counts"), figures = in.get("fluid run figures");
+    newton_iterations = (unsigned long)counts.at(0);
+    gmres             = (unsigned long)counts.at(1);
+    earlier_setups    = unsigned(counts.at(2));
+    largest_error     = figures.at(0);
+    largest_l2        = figures.at(1);
+    outflow_volume    = figures.at(2);
+    last_row          = in.get("fluid last row");
+    context.logger.info("continuing from " + in.file() + " (step " + std::to_string(in.step()) + ")");
+    return long(in.step());
   }
 
   void FlowDriver::exchange_with_circulation(long step, CirculationFlowLink &circulation)
@@ -166,8 +216,10 @@ namespace heart::mechanics
   {
     double             reference = 0;
     const NewtonRecord record    = newton.solve(reference, [this](unsigned int it) {
-      return p.rebuild == FluidParameters::Rebuild::iteration || (p.rebuild == FluidParameters::Rebuild::step && it == 0);
+      return p.rebuild == FluidParameters::Rebuild::iteration ||
+             ((p.rebuild == FluidParameters::Rebuild::step || fresh_preconditioner) && it == 0);
     });
+    fresh_preconditioner = false;
     for (const unsigned int k : record.linear_iterations)
       gmres += k;
     if (!record.converged)
@@ -179,7 +231,7 @@ namespace heart::mechanics
     return record.iterations();
   }
 
-  void FlowDriver::open_time_series()
+  void FlowDriver::open_time_series(const CheckpointReader *restart)
   {
     if (!context.logger.is_root())
       return;
@@ -206,7 +258,9 @@ namespace heart::mechanics
     }
     columns.insert(columns.end(), {{"divergence_L1", "m^3/s"}, {"volume", "m^3"}, {"volume_balance", "m^3"},
                                    {"newton_iterations", ""}});
-    csv = std::make_unique<CsvWriter>(context.output_dir + "/fluid.csv", columns);
+    const std::string path = context.output_dir + "/fluid.csv";
+    csv = restart ? std::make_unique<CsvWriter>(path, columns, std::uint64_t(restart->get("fluid csv bytes").at(0)))
+                  : std::make_unique<CsvWriter>(path, columns);
   }
 
   void FlowDriver::write_row(double t, unsigned int newton)
@@ -263,7 +317,7 @@ namespace heart::mechanics
     summary.add("time_steps", double(steps));
     summary.add("newton_iterations_per_step", steps > 0 ? double(newton) / steps : 0.0);
     summary.add("gmres_iterations_per_newton", newton > 0 ? double(gmres) / newton : 0.0);
-    summary.add("preconditioner_setups", double(linear.n_preconditioner_setups()));
+    summary.add("preconditioner_setups", double(earlier_setups + linear.n_preconditioner_setups()));
     std::size_t column = 1;
     for (const unsigned int id : sections())
     {

@@ -18,6 +18,11 @@
 #include <utility>
 #include <vector>
 
+namespace heart
+{
+  class CheckpointReader;
+}
+
 namespace heart::mechanics
 {
   /// mechanics_fsi_solver with the fluid block alone: it owns the global system, Newton and the
@@ -45,7 +50,13 @@ namespace heart::mechanics
     std::vector<double> control_volume_pressures() const;
     /// One time step's solution; returns the Newton iterations and adds the GMRES ones.
     unsigned int solve_step(long step, double t, unsigned long &gmres);
-    void         open_time_series();
+    /// fluid.csv, new or continued from `restart`.
+    void         open_time_series(const CheckpointReader *restart);
+    /// Everything the time loop continues from after `step`; the next step rebuilds the
+    /// preconditioner, as the first step of a run restarted there does.
+    void         write_checkpoint(long step, unsigned long newton_iterations, unsigned long gmres);
+    /// The state of the restart checkpoint; returns its step.
+    long         read_checkpoint(unsigned long &newton_iterations, unsigned long &gmres);
     void         write_row(double t, unsigned int newton);
     void         write_fields(double t, unsigned int index);
     void         summarise(Summary &summary, long steps, unsigned long newton, unsigned long gmres) const;
@@ -70,5 +81,7 @@ namespace heart::mechanics
     double                                      largest_l2    = 0; ///< over the run
     double                                      outflow_volume = 0; ///< ∫ Σ_sections Q dt [m^3]
     double                                      initial_volume = 0;
+    bool                                        fresh_preconditioner = false; ///< at the next step
+    unsigned int                                earlier_setups       = 0;     ///< before a restart
   };
 } // namespace heart::mechanics

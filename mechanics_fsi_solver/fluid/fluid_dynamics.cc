@@ -1,5 +1,7 @@
 #include "fluid_dynamics.h"
 
+#include "checkpoint.h"
+
 #include "errors.h"
 
 #include <algorithm>
@@ -158,6 +160,39 @@ namespace heart::mechanics
     ghosted = u;
     space.gather(ghosted, gathered_u);
     old     = ghosted;
+  }
+
+  void FluidDynamics::save(CheckpointWriter &out) const
+  {
+    const std::vector<std::uint64_t> ids = space.owned_node_ids();
+    std::vector<double>              values(ids.size());
+    for (std::size_t i = 0; i < ids.size(); ++i)
+      values[i] = u(space.owned().nth_index_in_set(i));
+    out.add_field("fluid u and p", ids, values, 1);
+  }
+
+  void FluidDynamics::restore(const CheckpointReader &in, double t)
+  {
+    const std::vector<std::uint64_t> ids    = space.owned_node_ids();
+    const std::vector<double>        values = in.get_field("fluid u and p", ids, 1);
+    for (std::size_t i = 0; i < ids.size(); ++i)
+      u(space.owned().nth_index_in_set(i)) = values[i];
+    u.compress(dealii::VectorOperation::insert);
+    ghosted = u;
+    space.gather(ghosted, gathered_u);
+    old  = ghosted;
+    time = t;
+    if (p.mesh_motion.empty())
+      return;
+    // d_ALE^n, from which the next step's u_ALE is taken.
+    motion.set_time(t);
+    for (unsigned int k = 0; k < cells.size(); ++k)
+      for (unsigned int v = 0; v < 4; ++v)
+        for (unsigned int c = 0; c < 3; ++c)
+          displacement[4 * k + v][c] = motion.value(reference[k][v], c);
+    for (Constraint &c : constraints)
+      if (c.wall)
+        c.displacement = motion.value(c.x, c.component);
   }
 
   void FluidDynamics::begin_step(double t)

@@ -17,6 +17,12 @@
 #include <memory>
 #include <vector>
 
+namespace heart
+{
+  class CheckpointWriter;
+  class CheckpointReader;
+}
+
 namespace heart::mechanics
 {
   /// The blood-flow block of mechanics_fsi_solver: incompressible Navier–Stokes in ALE form with
@@ -66,6 +72,10 @@ namespace heart::mechanics
     double solution_norm() const override { return u.l2_norm(); }
     /// The last solve's state is the new u^n.
     void accept_step();
+    /// u^n into a checkpoint, by partition-independent DoF ids, and back at time t (the
+    /// prescribed mesh motion, which the block then stands at, is evaluated there).
+    void save(CheckpointWriter &out) const;
+    void restore(const CheckpointReader &in, double t);
 
     /// The valves' resistive term (RIIS), per cell of their band: rebuilt when a valve or the
     /// mesh has moved. Returns the number of cells in the band on all ranks.

@@ -1,5 +1,7 @@
 #include "riis_valve.h"
 
+#include "errors.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -111,6 +113,16 @@ namespace heart::mechanics
   {
     for (std::size_t i = 0; i < current.size(); ++i)
       current[i] = placed(valve, i, c, mesh_displacement);
+    distance.move_vertices(current);
+    bound();
+  }
+
+  void RiisValve::place(const std::vector<Point3> &vertices)
+  {
+    if (vertices.size() != current.size())
+      throw RunError("valve " + name() + ": " + std::to_string(vertices.size()) + " vertices to place, the surface has " +
+                     std::to_string(current.size()));
+    current = vertices;
     distance.move_vertices(current);
     bound();
   }

@@ -40,6 +40,9 @@ namespace heart::mechanics
     double distance_to(double c, const std::vector<Point3> &mesh_displacement) const;
     /// The closed configuration's vertices (where the mesh displacement is taken).
     const std::vector<Point3> &closed_vertices() const { return valve.closed.vertices; }
+    /// The surface where it is now (the last move's), and back there (a restart).
+    const std::vector<Point3> &current_vertices() const { return current; }
+    void                       place(const std::vector<Point3> &vertices);
 
     /// Adds M_ab = ∫_cell (R/ε) δ_ε(φ) N_a N_b dx for the tetrahedron x to M (4 × 4, row-major);
     /// false (M untouched) for a cell outside the band |φ| < ε. The band is thinner than most

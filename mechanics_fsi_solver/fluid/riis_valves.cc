@@ -1,10 +1,13 @@
 #include "riis_valves.h"
 
+#include "checkpoint.h"
+
 #include "errors.h"
 
 #include <deal.II/base/mpi.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <sstream>
 
 namespace heart::mechanics
@@ -45,9 +48,10 @@ namespace heart::mechanics
         surfaces.back().move(1.0, {});
       series.push_back(std::make_unique<FieldSeries>(comm, output_dir, "valve_" + name));
     }
+    log_file = output_dir + "/valve_events.csv";
     if (root && !surfaces.empty())
     {
-      log.open(output_dir + "/valve_events.csv");
+      log.open(log_file);
       log << "t [s],valve,event,pressure_jump [Pa]\n";
     }
   }
@@ -102,5 +106,43 @@ namespace heart::mechanics
       }
       series[k]->add(t, file);
     }
+  }
+
+  void RiisValves::save(CheckpointWriter &out)
+  {
+    out.add("valve openings", c);
+    out.add("valve opening rates", rates);
+    out.add("valve clock and events", {last_t, double(events)});
+    out.add("valve log bytes", {log.is_open() ? double(log.tellp()) : 0.0});
+    for (std::size_t k = 0; k < surfaces.size(); ++k)
+    {
+      out.add_record("valve " + surfaces[k].name() + " kinematics", std::vector<ValveKinematics>{kinematics[k]});
+      out.add_record("valve " + surfaces[k].name() + " surface", surfaces[k].current_vertices());
+      series[k]->save(out);
+    }
+  }
+
+  void RiisValves::restore(const CheckpointReader &in)
+  {
+    c = in.get("valve openings");
+    if (c.size() != surfaces.size())
+      throw RunError(in.file() + ": " + std::to_string(c.size()) + " valves, the scene has " +
+                     std::to_string(surfaces.size()));
+    rates                      = in.get("valve opening rates");
+    const std::vector<double> clock = in.get("valve clock and events");
+    last_t                     = clock.at(0);
+    events                     = unsigned(clock.at(1));
+    for (std::size_t k = 0; k < surfaces.size(); ++k)
+    {
+      in.get_record("valve " + surfaces[k].name() + " kinematics", kinematics[k]);
+      surfaces[k].place(in.get_records<Point3>("valve " + surfaces[k].name() + " surface"));
+      series[k]->restore(in);
+    }
+    if (!log.is_open())
+      return;
+    // The events after the checkpoint are logged again.
+    log.close();
+    std::filesystem::resize_file(log_file, std::uintmax_t(in.get("valve log bytes").at(0)));
+    log.open(log_file, std::ios::app);
   }
 } // namespace heart::mechanics

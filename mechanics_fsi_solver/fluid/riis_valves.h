@@ -12,6 +12,12 @@
 #include <string>
 #include <vector>
 
+namespace heart
+{
+  class CheckpointWriter;
+  class CheckpointReader;
+}
+
 namespace heart::mechanics
 {
   /// The valves of a flow (reference paper sec. 2.6 and appendix D, step "valves position" of
@@ -43,6 +49,9 @@ namespace heart::mechanics
 
     /// The valve surfaces at t, for ParaView (root writes; one .pvd per valve).
     void write(double t, unsigned int index);
+    /// The valves' states, surfaces, event log and series into a checkpoint, and back.
+    void save(CheckpointWriter &out);
+    void restore(const CheckpointReader &in);
 
   private:
     bool                                 root;
@@ -54,6 +63,7 @@ namespace heart::mechanics
     std::vector<double>                  c, rates;
     double                               last_t = 0;
     std::vector<std::unique_ptr<FieldSeries>> series;
+    std::string                          log_file;
     std::ofstream                        log;
     std::vector<std::string>             pending;
     unsigned int                         events = 0;

@@ -1,16 +1,20 @@
-"""Checkpoint and restart of a real coupled run (docs/reliability.md): electromechanics_lv
+"""Checkpoint and restart of real coupled runs (docs/reliability.md). electromechanics_lv
 (ep_solver, mechanics_fsi_solver and circulation_solver, with the cavity's IQN-ILS history) for
-six steps with a checkpoint every three. A run killed after the checkpoint and continued with
+six steps with a checkpoint every three: a run killed after the checkpoint and continued with
 --restart, on the same rank counts or on others, and a finished run extended by more steps, must
-write the tables of a run that was never interrupted."""
+write the tables of a run that was never interrupted. The same for the kinematic left-heart
+CFD (the fluid with both RIIS valves, a prescribed wall motion and circulation_solver), killed
+after the aortic valve opened and continued from a checkpoint before."""
 
 import csv
+import math
 import re
 import shutil
 import subprocess
 import unittest
 
 from support import LAUNCHER, SOURCE, TemporaryFolder, environment, scene
+from test_fluid import shipped_builder, shipped_scene
 
 PYTHON = "/usr/bin/python3"
 TABLES = ("probes.csv", "force.csv", "dynamics.csv", "circulation.csv", "shortening.csv")
@@ -38,7 +42,35 @@ def launch(tmp, path, *extra, fault=None):
                           timeout=600, env=env)
 
 
-class ElectromechanicsRestart(unittest.TestCase):
+class SameTables(unittest.TestCase):
+    tables = ()
+
+    def assert_same_tables(self, name, tolerance):
+        """Every table of run `name` has the uninterrupted run's rows, each numeric column within
+        `tolerance` of its largest magnitude."""
+        for table in self.tables:
+            whole = list(csv.reader((self.tmp / "whole" / table).read_text().splitlines()))
+            other = list(csv.reader((self.tmp / name / table).read_text().splitlines()))
+            self.assertEqual(whole[0], other[0], table)
+            self.assertEqual(len(whole), len(other), f"{table}: rows (none duplicated, none lost)")
+            for column in range(len(whole[0])):
+                try:
+                    a = [float(row[column]) for row in whole[1:]]
+                    b = [float(row[column]) for row in other[1:]]
+                except ValueError:  # a text column (a valve's name, its event)
+                    self.assertEqual([row[column] for row in whole], [row[column] for row in other], table)
+                    continue
+                # Values the model does not have (the 0D LV and LA beside a 3D fluid) are NaN in both.
+                self.assertEqual([math.isnan(x) for x in a], [math.isnan(y) for y in b], f"{table}, {whole[0][column]}")
+                pairs = [(x, y) for x, y in zip(a, b) if not math.isnan(x)]
+                scale = max([abs(x) for x, _ in pairs] + [1e-300])
+                worst = max([abs(x - y) for x, y in pairs] + [0.0])
+                self.assertLessEqual(worst, tolerance * scale, f"{table}, column {whole[0][column]}")
+
+
+class ElectromechanicsRestart(SameTables):
+    tables = TABLES
+
     @classmethod
     def setUpClass(cls):
         cls.folder = TemporaryFolder()
@@ -49,21 +81,6 @@ class ElectromechanicsRestart(unittest.TestCase):
     @classmethod
     def tearDownClass(cls):
         cls.folder.__exit__(None, None, None)
-
-    def assert_same_tables(self, name, tolerance):
-        """Every table of run `name` has the uninterrupted run's rows, each column within
-        `tolerance` of its largest magnitude."""
-        for table in TABLES:
-            whole = list(csv.reader((self.tmp / "whole" / table).read_text().splitlines()))
-            other = list(csv.reader((self.tmp / name / table).read_text().splitlines()))
-            self.assertEqual(whole[0], other[0], table)
-            self.assertEqual(len(whole), len(other), f"{table}: rows (none duplicated, none lost)")
-            for column in range(len(whole[0])):
-                a = [float(row[column]) for row in whole[1:]]
-                b = [float(row[column]) for row in other[1:]]
-                scale = max([abs(x) for x in a] + [1e-300])
-                worst = max([abs(x - y) for x, y in zip(a, b)] + [0.0])
-                self.assertLessEqual(worst, tolerance * scale, f"{table}, column {whole[0][column]}")
 
     def kill_after_checkpoint(self, name):
         """The run killed (SIGKILL, mechanics_fsi_solver) in step 5, after the checkpoint of step 3."""
@@ -108,6 +125,50 @@ class ElectromechanicsRestart(unittest.TestCase):
         r = launch(self.tmp, path, "--restart")
         self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
         self.assertIn("Coupling/Record", r.stderr)
+
+
+class KinematicLeftHeartRestart(SameTables):
+    """configs/cfd_left_heart_kinematic.prm at CI size (5 mm, dt 1 ms, 70 steps into the
+    contraction), a checkpoint every 20 steps; the aortic valve opens at step 52."""
+    tables = ("fluid.csv", "circulation.csv", "valve_events.csv")
+
+    @classmethod
+    def setUpClass(cls):
+        cls.folder = TemporaryFolder()
+        cls.tmp = cls.folder.__enter__()
+        cls.builder = shipped_builder(cls.tmp, "preprocess_left_heart.prm", cls.tmp / "left_heart", 0.005)
+        r = launch(cls.tmp, cls.scene("whole"))
+        assert r.returncode == 0, r.stdout + r.stderr
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.folder.__exit__(None, None, None)
+
+    @classmethod
+    def scene(cls, name, ranks="mechanics:2, circulation:1"):
+        return shipped_scene(cls.tmp, "cfd_left_heart_kinematic.prm", name, cls.tmp / "left_heart", cls.builder,
+                             [(r"set Time step\s*=.*", "set Time step = 1e-3"), (r"set End time\s*=.*", "set End time = 0.07"),
+                              (r"set Participants\s*=.*", f"set Participants = {ranks}"),
+                              (r"(subsection Output\n)", "\\1  set Checkpoint every = 20\n")])
+
+    def continue_after_a_kill(self, name, ranks):
+        r = launch(self.tmp, self.scene(name), fault="mechanics_fsi_solver:58:kill")
+        self.assertNotEqual(r.returncode, 0, r.stdout)
+        self.assertIn("AV,opens", (self.tmp / name / "valve_events.csv").read_text(), "logged before the kill")
+        r = launch(self.tmp, self.scene(name, ranks), "--restart")
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertRegex((self.tmp / name / "logs" / "mpirun.log").read_text(),
+                         r"\[mechanics_fsi_solver 0\] continuing from .*step000000040\.h5")
+
+    def test_a_killed_run_continues_to_the_same_tables(self):
+        self.continue_after_a_kill("cut", "mechanics:2, circulation:1")
+        # The valve's opening, logged by the killed run after the checkpoint, is logged once.
+        self.assert_same_tables("cut", SAME_RANKS)
+
+    def test_another_rank_count_continues_within_the_krylov_tolerance(self):
+        self.continue_after_a_kill("ranks", "mechanics:1, circulation:1")
+        # GMRES's tolerance (1e-6 relative) on another partition, over 30 steps.
+        self.assert_same_tables("ranks", 1e-5)
 
 
 if __name__ == "__main__":
