@@ -11,6 +11,7 @@ import subprocess
 import time
 import unittest
 
+from test_fluid import shipped_builder, shipped_scene
 from support import (BUILD, CIRCULATION, LAUNCHER, SAME_RANKS_REPLAY, SOURCE, TemporaryFolder, circulation_scene,
                      environment, run, scene)
 
@@ -175,10 +176,13 @@ class Restart(unittest.TestCase):
             r = run([PYTHON, LAUNCHER, "run", changed, "--restart"], tmp)
             self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
             self.assertIn("Time/Time step", r.stdout + r.stderr)
-            # A program that does not checkpoint the scene yet refuses instead of starting over.
-            fluid = scene(tmp, "subsection Scene\n  set Name = fluid_0d\n  set Participants = circulation:1, mechanics:1\nend\n"
-                               "subsection Circulation\n  set Left heart = fluid\nend\n", "fluid_0d.prm")
-            r = subprocess.run([BUILD / "bin" / "circulation_solver", fluid, "--restart"],
+            # A program that cannot continue the scene refuses instead of starting over: the
+            # quasi-static Land beam has no time steps.
+            case = tmp / "land_beam"
+            builder = shipped_builder(tmp, "preprocess_land_beam.prm", case, 0.0005)
+            self.assertEqual(run([PYTHON, LAUNCHER, "run", builder], tmp).returncode, 0)
+            beam = shipped_scene(tmp, "mechanics_land_p1.prm", "beam", case, builder)
+            r = subprocess.run([BUILD / "bin" / "mechanics_fsi_solver", beam, "--restart"],
                                env=environment(tmp), capture_output=True, text=True, timeout=60)
             self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
             self.assertIn("cannot continue this scene from a checkpoint", r.stdout + r.stderr)

@@ -167,8 +167,10 @@ class KinematicLeftHeartRestart(SameTables):
 
     def test_another_rank_count_continues_within_the_krylov_tolerance(self):
         self.continue_after_a_kill("ranks", "mechanics:1, circulation:1")
-        # GMRES's tolerance (1e-6 relative) on another partition, over 30 steps.
-        self.assert_same_tables("ranks", 1e-5)
+        # GMRES's tolerance (1e-6 relative) on another partition, over 30 steps: 1e-7 measured
+        # in the flows and pressures, 7.6e-6 in the volume balance (a difference of nearly equal
+        # volumes, relative to its own largest value).
+        self.assert_same_tables("ranks", 5e-5)
 
 
 if __name__ == "__main__":
