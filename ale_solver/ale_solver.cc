@@ -35,6 +35,9 @@ namespace heart::ale
       p = AleParameters::parse(prm, scene);
     }
 
+    /// A lifting's time loop continues from a checkpoint; a comparison of liftings starts over.
+    bool supports_restart() const override { return p.compare.empty(); }
+
     void run(RunContext &context) override
     {
       Summary summary;

@@ -1,5 +1,7 @@
 #include "lifting_driver.h"
 
+#include "checkpoint.h"
+
 #include "errors.h"
 
 #include <chrono>
@@ -49,10 +51,13 @@ namespace heart::ale
   {
     const double dt = context.scene.time_step;
     const long   n  = context.scene.n_steps();
-    open_time_series();
-    write_fields(0, 0);
+    long         step = context.restart_step ? read_checkpoint() + 1 : 1;
+    if (!context.restart_step)
+    {
+      open_time_series(nullptr);
+      write_fields(0, 0);
+    }
     auto progress = context.make_progress(n, n * dt);
-    long step     = 1;
     try
     {
       for (; step <= n; ++step)
@@ -76,6 +81,8 @@ namespace heart::ale
         write_row(t, record, quality, seconds);
         if (step % context.scene.output_every == 0)
           write_fields(t, unsigned(step / context.scene.output_every));
+        if (context.checkpoint_due(step, step == n))
+          write_checkpoint(step);
         progress->update(step, t);
       }
     }
@@ -98,12 +105,14 @@ namespace heart::ale
   {
     double             reference = 0;
     const NewtonRecord record    = newton.solve(reference, [&](unsigned int it) {
-      // A constant matrix keeps its AMG hierarchy for the whole run.
-      return it == 0 && (step == 1 || (p.rebuild_every_step && !lifting.constant_operator()));
+      // A constant matrix keeps its AMG hierarchy for the whole run (from its first step, or
+      // from a checkpoint, which a restarted run starts from).
+      return it == 0 && (fresh_preconditioner || (p.rebuild_every_step && !lifting.constant_operator()));
     });
-    newton_iterations += record.iterations();
+    fresh_preconditioner = false;
+    counts.newton += record.iterations();
     for (const unsigned int k : record.linear_iterations)
-      krylov_iterations += k;
+      counts.krylov += k;
     if (!record.converged)
     {
       std::ostringstream why;
@@ -113,21 +122,56 @@ namespace heart::ale
     return record;
   }
 
-  void LiftingDriver::open_time_series()
+  void LiftingDriver::write_checkpoint(long step)
+  {
+    Timers::Scope    scope(context.timers.section("checkpoint"));
+    CheckpointWriter out(context.comm, checkpoint_folder(output_dir), context.participant, step,
+                         step * context.scene.time_step);
+    lifting.save(out);
+    series.save(out);
+    out.add("ale csv bytes", {csv ? double(csv->size()) : 0.0});
+    counts.save(out, "ale counts", linear.n_preconditioner_setups());
+    out.add_record("ale rows", rows);
+    out.add("ale worst quality", {worst.min_det_F, worst.best_quality, worst.worst_quality, double(worst.inverted),
+                                  worst.volume, worst.cavity_volume, worst_time});
+    out.add_record("ale worst place", std::vector<char>(worst.worst_place.begin(), worst.worst_place.end()));
+    out.commit();
+    fresh_preconditioner = true;
+  }
+
+  long LiftingDriver::read_checkpoint()
+  {
+    const CheckpointReader in(context.comm, checkpoint_folder(output_dir), context.participant, *context.restart_step);
+    lifting.restore(in);
+    series.restore(in);
+    open_time_series(&in);
+    counts.restore(in, "ale counts");
+    const std::vector<double> q = in.get("ale worst quality");
+    rows              = in.get_records<StepRow>("ale rows");
+    worst.min_det_F     = q.at(0);
+    worst.best_quality  = q.at(1);
+    worst.worst_quality = q.at(2);
+    worst.inverted      = unsigned(q.at(3));
+    worst.volume        = q.at(4);
+    worst.cavity_volume = q.at(5);
+    worst_time          = q.at(6);
+    const std::vector<char> place = in.get_records<char>("ale worst place");
+    worst.worst_place             = std::string(place.begin(), place.end());
+    context.logger.info("continuing from " + in.file() + " (step " + std::to_string(in.step()) + ")");
+    return long(in.step());
+  }
+
+  void LiftingDriver::open_time_series(const CheckpointReader *restart)
   {
     if (!context.logger.is_root())
       return;
-    csv = std::make_unique<CsvWriter>(output_dir + "/ale.csv",
-                                      std::vector<CsvWriter::Column>{{"t", "s"},
-                                                                     {"min_det_F", ""},
-                                                                     {"best_quality", ""},
-                                                                     {"worst_quality", ""},
-                                                                     {"inverted_elements", ""},
-                                                                     {"volume_change", ""},
-                                                                     {"ejection_fraction", ""},
-                                                                     {"newton_iterations", ""},
-                                                                     {"krylov_iterations", ""},
-                                                                     {"step_seconds", "s"}});
+    const std::vector<CsvWriter::Column> columns = {
+      {"t", "s"},          {"min_det_F", ""},        {"best_quality", ""},        {"worst_quality", ""},
+      {"inverted_elements", ""}, {"volume_change", ""}, {"ejection_fraction", ""}, {"newton_iterations", ""},
+      {"krylov_iterations", ""}, {"step_seconds", "s"}};
+    const std::string path = output_dir + "/ale.csv";
+    csv = restart ? std::make_unique<CsvWriter>(path, columns, std::uint64_t(restart->get("ale csv bytes").at(0)))
+                  : std::make_unique<CsvWriter>(path, columns);
   }
 
   void LiftingDriver::write_row(double t, const NewtonRecord &record, const MeshQuality &q, double seconds)
@@ -160,9 +204,9 @@ namespace heart::ale
   {
     summary.add("ale_vertices", double(space.n_dofs() / 3));
     summary.add("ale_time_steps", double(steps));
-    summary.add("ale_newton_iterations_per_step", steps > 0 ? double(newton_iterations) / steps : 0.0);
-    summary.add("ale_krylov_iterations_per_newton", newton_iterations > 0 ? double(krylov_iterations) / newton_iterations : 0.0);
-    summary.add("ale_preconditioner_setups", double(linear.n_preconditioner_setups()));
+    summary.add("ale_newton_iterations_per_step", steps > 0 ? double(counts.newton) / steps : 0.0);
+    summary.add("ale_krylov_iterations_per_newton", counts.newton > 0 ? double(counts.krylov) / counts.newton : 0.0);
+    summary.add("ale_preconditioner_setups", double(counts.setups(linear.n_preconditioner_setups())));
     summary.add("ale_min_det_F", worst.min_det_F);
     summary.add("ale_worst_quality", worst.worst_quality);
     summary.add("ale_worst_quality_time_s", worst_time);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "checkpoint.h"
 #include "ale_parameters.h"
 #include "block_linear_solver.h"
 #include "cell_matrix.h"
@@ -46,7 +47,13 @@ namespace heart::ale
   private:
     /// d_ALE at t; returns the Newton record. An inverted element or a failed solve throws.
     NewtonRecord solve_step(long step, double t);
-    void         open_time_series();
+    /// ale.csv, new or continued from `restart`.
+    void         open_time_series(const CheckpointReader *restart);
+    /// Everything the time loop continues from after `step`; the next step rebuilds the
+    /// preconditioner, as the first step of a run restarted there does.
+    void         write_checkpoint(long step);
+    /// The state of the restart checkpoint; returns its step.
+    long         read_checkpoint();
     void         write_row(double t, const NewtonRecord &record, const MeshQuality &q, double seconds);
     void         write_fields(double t, unsigned int index);
     void         summarise(Summary &summary, long steps) const;
@@ -66,6 +73,7 @@ namespace heart::ale
     std::vector<StepRow>                        rows;
     MeshQuality                                 worst;           ///< the worst quality over the run
     double                                      worst_time = 0;
-    unsigned long                               newton_iterations = 0, krylov_iterations = 0;
+    SolverCounts                                counts;
+    bool                                        fresh_preconditioner = true; ///< at the next step
   };
 } // namespace heart::ale

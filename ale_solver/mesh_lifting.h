@@ -13,6 +13,12 @@
 #include <string>
 #include <vector>
 
+namespace heart
+{
+  class CheckpointWriter;
+  class CheckpointReader;
+}
+
 namespace heart::ale
 {
   /// The quality of the lifted mesh over all ranks (q as in quality(); inf for inverted cells).
@@ -45,6 +51,10 @@ namespace heart::ale
     void accept_step();
     /// Puts the last accepted d_ALE back (after a failed step, so that it can be written).
     void restore_accepted();
+    /// The accepted d_ALE^n and d_ALE^(n-1) into a checkpoint, by partition-independent DoF
+    /// ids, and back.
+    void save(CheckpointWriter &out) const;
+    void restore(const CheckpointReader &in);
 
     /// The vertices of the moving boundaries whose DoFs this rank owns (mesh vertex ids, sorted)
     /// and their reference positions: the points of a received wall displacement.

@@ -107,6 +107,28 @@ namespace heart
     double        time_ = 0;
   };
 
+  /// A time loop's Newton and Krylov iterations and its preconditioner set-ups, which a
+  /// restarted run carries on from its checkpoint.
+  struct SolverCounts
+  {
+    unsigned long newton = 0, krylov = 0;
+    unsigned int  earlier_setups = 0; ///< the set-ups before the restart
+
+    /// The set-ups of the whole run, from the solver's count in this one.
+    unsigned int setups(unsigned int this_run) const { return earlier_setups + this_run; }
+    void         save(CheckpointWriter &out, const std::string &name, unsigned int this_run) const
+    {
+      out.add(name, {double(newton), double(krylov), double(setups(this_run))});
+    }
+    void restore(const CheckpointReader &in, const std::string &name)
+    {
+      const std::vector<double> counts = in.get(name);
+      newton                           = (unsigned long)counts.at(0);
+      krylov                           = (unsigned long)counts.at(1);
+      earlier_setups                   = unsigned(counts.at(2));
+    }
+  };
+
   /// <output>/checkpoint
   std::string checkpoint_folder(const std::string &output_dir);
 } // namespace heart

@@ -340,9 +340,9 @@ namespace heart::mechanics
     }
 
     void run(RunContext &context) override;
-    /// The solid's elastodynamics and the fluid continue from a checkpoint; the quasi-static
-    /// scenes have no time steps to continue, and the FSI does not checkpoint yet.
-    bool supports_restart() const override { return fluid_only || (dynamics && !monolithic); }
+    /// The solid's elastodynamics, the fluid and the FSI continue from a checkpoint; the
+    /// quasi-static scenes have no time steps to continue.
+    bool supports_restart() const override { return fluid_only || monolithic || dynamics; }
     /// The fluid block alone, on the case's fluid mesh.
     void run_fluid(RunContext &context) const;
     /// Fluid and solid in one system, the fluid mesh moved by ale_solver.

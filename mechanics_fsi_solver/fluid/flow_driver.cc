@@ -97,8 +97,7 @@ namespace heart::mechanics
   {
     const double  dt = context.scene.time_step;
     const long    n  = context.scene.n_steps();
-    unsigned long newton_iterations = 0, gmres = 0;
-    const long    first = context.restart_step ? read_checkpoint(newton_iterations, gmres) + 1 : 1;
+    const long    first = context.restart_step ? read_checkpoint() + 1 : 1;
     if (!context.restart_step)
     {
       open_time_series(nullptr);
@@ -112,22 +111,21 @@ namespace heart::mechanics
       move_valves(t);      // from the control-volume pressures of u^n
       if (circulation)
         exchange_with_circulation(step, *circulation);
-      const unsigned int iterations = solve_step(step, t, gmres);
-      newton_iterations += iterations;
+      const unsigned int iterations = solve_step(step, t);
       write_row(t, iterations); // before u^n moves on: the force's residual needs it
       fluid.accept_step();
       if (step % context.scene.output_every == 0)
         write_fields(t, unsigned(step / context.scene.output_every));
       if (context.checkpoint_due(step, step == n))
-        write_checkpoint(step, newton_iterations, gmres);
+        write_checkpoint(step);
       progress->update(step, t);
     }
     progress->finish("done");
     if (n > 0)
-      summarise(summary, n, newton_iterations, gmres);
+      summarise(summary, n);
   }
 
-  void FlowDriver::write_checkpoint(long step, unsigned long newton_iterations, unsigned long gmres)
+  void FlowDriver::write_checkpoint(long step)
   {
     Timers::Scope    scope(context.timers.section("checkpoint"));
     CheckpointWriter out(context.comm, checkpoint_folder(context.output_dir), context.participant, step,
@@ -137,15 +135,14 @@ namespace heart::mechanics
       valves->save(out);
     series.save(out);
     out.add("fluid csv bytes", {csv ? double(csv->size()) : 0.0});
-    out.add("fluid counts", {double(newton_iterations), double(gmres),
-                             double(earlier_setups + linear.n_preconditioner_setups())});
+    counts.save(out, "fluid counts", linear.n_preconditioner_setups());
     out.add("fluid run figures", {largest_error, largest_l2, outflow_volume});
     out.add("fluid last row", last_row);
     out.commit();
     fresh_preconditioner = true;
   }
 
-  long FlowDriver::read_checkpoint(unsigned long &newton_iterations, unsigned long &gmres)
+  long FlowDriver::read_checkpoint()
   {
     const CheckpointReader in(context.comm, checkpoint_folder(context.output_dir), context.participant,
                               *context.restart_step);
@@ -157,10 +154,8 @@ namespace heart::mechanics
     }
     series.restore(in);
     open_time_series(&in);
-    const std::vector<double> counts = in.get("fluid counts"), figures = in.get("fluid run figures");
-    newton_iterations = (unsigned long)counts.at(0);
-    gmres             = (unsigned long)counts.at(1);
-    earlier_setups    = unsigned(counts.at(2));
+    counts.restore(in, "fluid counts");
+    const std::vector<double> figures = in.get("fluid run figures");
     largest_error     = figures.at(0);
     largest_l2        = figures.at(1);
     outflow_volume    = figures.at(2);
@@ -212,7 +207,7 @@ namespace heart::mechanics
       fluid.update_valve_band(valves->valves(), p.valves.valve_velocity ? valves->opening_rates() : std::vector<double>());
   }
 
-  unsigned int FlowDriver::solve_step(long step, double t, unsigned long &gmres)
+  unsigned int FlowDriver::solve_step(long step, double t)
   {
     double             reference = 0;
     const NewtonRecord record    = newton.solve(reference, [this](unsigned int it) {
@@ -221,13 +216,14 @@ namespace heart::mechanics
     });
     fresh_preconditioner = false;
     for (const unsigned int k : record.linear_iterations)
-      gmres += k;
+      counts.krylov += k;
     if (!record.converged)
     {
       std::ostringstream why;
       why << "fluid: Newton did not converge in time step " << step << " (t = " << t << " s): " << record.history();
       throw RunError(why.str());
     }
+    counts.newton += record.iterations();
     return record.iterations();
   }
 
@@ -310,14 +306,15 @@ namespace heart::mechanics
       valves->write(t, index);
   }
 
-  void FlowDriver::summarise(Summary &summary, long steps, unsigned long newton, unsigned long gmres) const
+  void FlowDriver::summarise(Summary &summary, long steps) const
   {
+    const unsigned long newton = counts.newton, gmres = counts.krylov;
     summary.add("fluid_vertices", double(fluid.n_vertices()));
     summary.add("fluid_dofs", double(space.n_dofs()));
     summary.add("time_steps", double(steps));
     summary.add("newton_iterations_per_step", steps > 0 ? double(newton) / steps : 0.0);
     summary.add("gmres_iterations_per_newton", newton > 0 ? double(gmres) / newton : 0.0);
-    summary.add("preconditioner_setups", double(earlier_setups + linear.n_preconditioner_setups()));
+    summary.add("preconditioner_setups", double(counts.setups(linear.n_preconditioner_setups())));
     std::size_t column = 1;
     for (const unsigned int id : sections())
     {

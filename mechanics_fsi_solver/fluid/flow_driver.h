@@ -1,5 +1,6 @@
 #pragma once
 
+#include "checkpoint.h"
 #include "cell_matrix.h"
 #include "circulation_flow_link.h"
 #include "csv_writer.h"
@@ -17,11 +18,6 @@
 #include <string>
 #include <utility>
 #include <vector>
-
-namespace heart
-{
-  class CheckpointReader;
-}
 
 namespace heart::mechanics
 {
@@ -48,18 +44,18 @@ namespace heart::mechanics
     void exchange_with_circulation(long step, CirculationFlowLink &circulation);
     /// The control volumes' mean pressures.
     std::vector<double> control_volume_pressures() const;
-    /// One time step's solution; returns the Newton iterations and adds the GMRES ones.
-    unsigned int solve_step(long step, double t, unsigned long &gmres);
+    /// One time step's solution; returns the Newton iterations and counts both kinds.
+    unsigned int solve_step(long step, double t);
     /// fluid.csv, new or continued from `restart`.
     void         open_time_series(const CheckpointReader *restart);
     /// Everything the time loop continues from after `step`; the next step rebuilds the
     /// preconditioner, as the first step of a run restarted there does.
-    void         write_checkpoint(long step, unsigned long newton_iterations, unsigned long gmres);
+    void         write_checkpoint(long step);
     /// The state of the restart checkpoint; returns its step.
-    long         read_checkpoint(unsigned long &newton_iterations, unsigned long &gmres);
+    long         read_checkpoint();
     void         write_row(double t, unsigned int newton);
     void         write_fields(double t, unsigned int index);
-    void         summarise(Summary &summary, long steps, unsigned long newton, unsigned long gmres) const;
+    void         summarise(Summary &summary, long steps) const;
     /// The sections whose flow rate and mean pressure are recorded: every velocity and pressure boundary.
     std::vector<unsigned int> sections() const;
 
@@ -82,6 +78,6 @@ namespace heart::mechanics
     double                                      outflow_volume = 0; ///< ∫ Σ_sections Q dt [m^3]
     double                                      initial_volume = 0;
     bool                                        fresh_preconditioner = false; ///< at the next step
-    unsigned int                                earlier_setups       = 0;     ///< before a restart
+    SolverCounts                                counts;
   };
 } // namespace heart::mechanics

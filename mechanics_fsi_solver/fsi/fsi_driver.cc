@@ -1,5 +1,7 @@
 #include "fsi_driver.h"
 
+#include "checkpoint.h"
+
 #include "errors.h"
 #include "mesh_tags.h"
 
@@ -68,13 +70,16 @@ namespace heart::mechanics
     const double dt      = context.scene.time_step;
     const long   n_steps = context.scene.n_steps();
     solid.start_time_stepping(dt);
-    ale.send_wall(0, system.wall_at_fluid()); // d^0
-    initial_volume = fluid.divergence_and_volume().second;
-    open_time_series();
-    write_fields(0, 0);
-    auto          progress = context.make_progress(n_steps, n_steps * dt);
-    unsigned long newton_total = 0, gmres_total = 0;
-    for (long step = 1; step <= n_steps; ++step)
+    initial_volume = fluid.divergence_and_volume().second; // the reference domain's
+    const long first = context.restart_step ? read_checkpoint() + 1 : 1;
+    ale.send_wall(first - 1, system.wall_at_fluid()); // d^n
+    if (!context.restart_step)
+    {
+      open_time_series(nullptr);
+      write_fields(0, 0);
+    }
+    auto progress = context.make_progress(n_steps, n_steps * dt);
+    for (long step = first; step <= n_steps; ++step)
     {
       const auto   start = std::chrono::steady_clock::now();
       const double t     = step * dt;
@@ -82,37 +87,84 @@ namespace heart::mechanics
       fluid.set_mesh_displacement(ale.receive_lifting(step)); // d_ALE^{n+1}, u_ALE^{n+1}
       fluid.begin_step(t);                                     // u^n, section pressures of t^{n+1}
       system.impose_kinematic_condition();
-      unsigned long      gmres  = 0;
-      const unsigned int newton_here = solve_step(step, gmres); // u^{n+1}, p^{n+1}, d^{n+1}
+      const auto [newton_here, gmres] = solve_step(step); // u^{n+1}, p^{n+1}, d^{n+1}
       fluid.accept_step();
       solid.accept_step();
       if (step < n_steps)
         ale.send_wall(step, system.wall_at_fluid()); // d^{n+1} on Σ
-      newton_total += newton_here;
-      gmres_total += gmres;
       write_row(t, newton_here, unsigned(gmres), std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
       if (step % context.scene.output_every == 0)
         write_fields(t, unsigned(step / context.scene.output_every));
+      if (context.checkpoint_due(step, step == n_steps))
+        write_checkpoint(step);
       progress->update(step, t);
     }
-    summarise(summary, n_steps, newton_total, gmres_total);
+    summarise(summary, n_steps);
     progress->finish("done");
   }
 
-  unsigned int FsiDriver::solve_step(long step, unsigned long &gmres)
+  std::pair<unsigned int, unsigned int> FsiDriver::solve_step(long step)
   {
     double             reference = 0;
-    const bool         every     = p.rebuild_every_step;
-    const NewtonRecord record    = newton.solve(reference, [every](unsigned int it) { return every && it == 0; });
+    const bool         fresh     = p.rebuild_every_step || fresh_preconditioner;
+    const NewtonRecord record    = newton.solve(reference, [fresh](unsigned int it) { return fresh && it == 0; });
+    fresh_preconditioner         = false;
     if (!record.converged)
       throw RunError("fsi: Newton did not converge in time step " + std::to_string(step) + " (t = " +
                      std::to_string(step * context.scene.time_step) + " s): " + record.history());
+    unsigned int gmres = 0;
     for (const unsigned int k : record.linear_iterations)
       gmres += k;
-    return record.iterations();
+    counts.newton += record.iterations();
+    counts.krylov += gmres;
+    return {record.iterations(), gmres};
   }
 
-  void FsiDriver::open_time_series()
+  void FsiDriver::write_checkpoint(long step)
+  {
+    Timers::Scope    scope(context.timers.section("checkpoint"));
+    CheckpointWriter out(context.comm, checkpoint_folder(context.output_dir), context.participant, step,
+                         step * context.scene.time_step);
+    fluid.save(out);
+    solid.save(out);
+    flow_series.save(out);
+    wall_series.save(out);
+    out.add("fsi csv bytes", {csv ? double(csv->size()) : 0.0});
+    counts.save(out, "fsi counts", linear.n_preconditioner_setups());
+    out.add("fsi volumes", {inflow_volume, largest_change, largest_imbalance});
+    // The stations' radial displacement over time, station after station, for the wave's speed.
+    std::vector<double> history = times;
+    for (const auto &r : radial)
+      history.insert(history.end(), r.begin(), r.end());
+    out.add("fsi station history", history);
+    out.commit();
+    fresh_preconditioner = true;
+  }
+
+  long FsiDriver::read_checkpoint()
+  {
+    const CheckpointReader in(context.comm, checkpoint_folder(context.output_dir), context.participant,
+                              *context.restart_step);
+    const double t = in.step() * context.scene.time_step;
+    fluid.restore(in, t);
+    solid.restore(in);
+    flow_series.restore(in);
+    wall_series.restore(in);
+    open_time_series(&in);
+    counts.restore(in, "fsi counts");
+    const std::vector<double> volumes = in.get("fsi volumes"), history = in.get("fsi station history");
+    inflow_volume     = volumes.at(0);
+    largest_change    = volumes.at(1);
+    largest_imbalance = volumes.at(2);
+    const std::size_t n = history.size() / (1 + radial.size());
+    times.assign(history.begin(), history.begin() + n);
+    for (std::size_t k = 0; k < radial.size(); ++k)
+      radial[k].assign(history.begin() + (k + 1) * n, history.begin() + (k + 2) * n);
+    context.logger.info("continuing from " + in.file() + " (step " + std::to_string(in.step()) + ")");
+    return long(in.step());
+  }
+
+  void FsiDriver::open_time_series(const CheckpointReader *restart)
   {
     if (!context.logger.is_root())
       return;
@@ -136,7 +188,9 @@ namespace heart::mechanics
                                    {"newton_iterations", ""},
                                    {"gmres_iterations", ""},
                                    {"step_seconds", "s"}});
-    csv = std::make_unique<CsvWriter>(context.output_dir + "/fsi.csv", columns);
+    const std::string path = context.output_dir + "/fsi.csv";
+    csv = restart ? std::make_unique<CsvWriter>(path, columns, std::uint64_t(restart->get("fsi csv bytes").at(0)))
+                  : std::make_unique<CsvWriter>(path, columns);
   }
 
   void FsiDriver::write_row(double t, unsigned int newton_iterations, unsigned int gmres, double seconds)
@@ -173,12 +227,13 @@ namespace heart::mechanics
     wall_series.add(t, solid.write(wall_series.directory(), "wall", index, t));
   }
 
-  void FsiDriver::summarise(Summary &summary, long steps, unsigned long newton_total, unsigned long gmres_total) const
+  void FsiDriver::summarise(Summary &summary, long steps) const
   {
+    const unsigned long newton_total = counts.newton, gmres_total = counts.krylov;
     summary.add("time_steps", double(steps));
     summary.add("newton_iterations_per_step", steps ? double(newton_total) / steps : 0.0);
     summary.add("gmres_iterations_per_newton", newton_total ? double(gmres_total) / newton_total : 0.0);
-    summary.add("preconditioner_setups", double(linear.n_preconditioner_setups()));
+    summary.add("preconditioner_setups", double(counts.setups(linear.n_preconditioner_setups())));
     summary.add("fluid_vertices", double(fluid.n_vertices()));
     summary.add("solid_vertices", double(solid.n_vertices()));
     summary.add("largest_fluid_volume_change_m3", largest_change);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "checkpoint.h"
 #include "ale_link.h"
 #include "cell_matrix.h"
 #include "csv_writer.h"
@@ -35,12 +36,19 @@ namespace heart::mechanics
     FluidDynamics &fluid_block() { return fluid; }
 
   private:
-    /// One time step's Newton; a step that does not converge is an error naming it.
-    unsigned int solve_step(long step, unsigned long &gmres);
-    void         open_time_series();
+    /// One time step's Newton; a step that does not converge is an error naming it. Returns
+    /// the Newton iterations and their GMRES ones, and counts both.
+    std::pair<unsigned int, unsigned int> solve_step(long step);
+    /// fsi.csv, new or continued from `restart`.
+    void         open_time_series(const CheckpointReader *restart);
+    /// Everything the time loop continues from after `step`; the next step rebuilds the
+    /// preconditioner, as the first step of a run restarted there does.
+    void         write_checkpoint(long step);
+    /// The state of the restart checkpoint; returns its step.
+    long         read_checkpoint();
     void         write_row(double t, unsigned int newton, unsigned int gmres, double seconds);
     void         write_fields(double t, unsigned int index);
-    void summarise(Summary &summary, long steps, unsigned long newton, unsigned long gmres) const;
+    void summarise(Summary &summary, long steps) const;
     /// The wave's arrival at each station (when its radial displacement first reaches half of
     /// its largest value) and the speed of the least-squares line through them.
     void summarise_wave(Summary &summary) const;
@@ -66,5 +74,7 @@ namespace heart::mechanics
     double                             initial_volume = 0, inflow_volume = 0;
     /// Over the run: the largest |ΔV| of the fluid domain, and of ΔV minus the net inflow [m^3].
     double                             largest_change = 0, largest_imbalance = 0;
+    bool                               fresh_preconditioner = false; ///< at the next step
+    SolverCounts                       counts;
   };
 } // namespace heart::mechanics

@@ -4,7 +4,8 @@ six steps with a checkpoint every three: a run killed after the checkpoint and c
 --restart, on the same rank counts or on others, and a finished run extended by more steps, must
 write the tables of a run that was never interrupted. The same for the kinematic left-heart
 CFD (the fluid with both RIIS valves, a prescribed wall motion and circulation_solver), killed
-after the aortic valve opened and continued from a checkpoint before."""
+after the aortic valve opened and continued from a checkpoint before, and for the monolithic
+FSI of the tube with ale_solver."""
 
 import csv
 import math
@@ -44,16 +45,20 @@ def launch(tmp, path, *extra, fault=None):
 
 class SameTables(unittest.TestCase):
     tables = ()
+    timings = ("step_seconds [s]",)  # wall time, not a result
 
-    def assert_same_tables(self, name, tolerance):
+    def assert_same_tables(self, name, tolerance, counts=True):
         """Every table of run `name` has the uninterrupted run's rows, each numeric column within
-        `tolerance` of its largest magnitude."""
+        `tolerance` of its largest magnitude; without `counts`, the solvers' iteration counts
+        (which another partition changes) are not compared."""
         for table in self.tables:
             whole = list(csv.reader((self.tmp / "whole" / table).read_text().splitlines()))
             other = list(csv.reader((self.tmp / name / table).read_text().splitlines()))
             self.assertEqual(whole[0], other[0], table)
             self.assertEqual(len(whole), len(other), f"{table}: rows (none duplicated, none lost)")
             for column in range(len(whole[0])):
+                if whole[0][column] in self.timings or (not counts and "iterations" in whole[0][column]):
+                    continue
                 try:
                     a = [float(row[column]) for row in whole[1:]]
                     b = [float(row[column]) for row in other[1:]]
@@ -127,16 +132,17 @@ class ElectromechanicsRestart(SameTables):
         self.assertIn("Coupling/Record", r.stderr)
 
 
-class KinematicLeftHeartRestart(SameTables):
-    """configs/cfd_left_heart_kinematic.prm at CI size (5 mm, dt 1 ms, 70 steps into the
-    contraction), a checkpoint every 20 steps; the aortic valve opens at step 52."""
-    tables = ("fluid.csv", "circulation.csv", "valve_events.csv")
+class ShippedScene(SameTables):
+    """A shipped scene on a case built at CI size: its preprocessing scene, the case folder's
+    name and the mesh size; the uninterrupted run is made once."""
+    case = ()
 
     @classmethod
     def setUpClass(cls):
         cls.folder = TemporaryFolder()
         cls.tmp = cls.folder.__enter__()
-        cls.builder = shipped_builder(cls.tmp, "preprocess_left_heart.prm", cls.tmp / "left_heart", 0.005)
+        builder, folder, size = cls.case
+        cls.builder = shipped_builder(cls.tmp, builder, cls.tmp / folder, size)
         r = launch(cls.tmp, cls.scene("whole"))
         assert r.returncode == 0, r.stdout + r.stderr
 
@@ -144,9 +150,17 @@ class KinematicLeftHeartRestart(SameTables):
     def tearDownClass(cls):
         cls.folder.__exit__(None, None, None)
 
+
+class KinematicLeftHeartRestart(ShippedScene):
+    """configs/cfd_left_heart_kinematic.prm at CI size (5 mm, dt 1 ms, 70 steps into the
+    contraction), a checkpoint every 20 steps; the aortic valve opens at step 52."""
+    tables = ("fluid.csv", "circulation.csv", "valve_events.csv")
+
+    case = ("preprocess_left_heart.prm", "left_heart", 0.005)
+
     @classmethod
     def scene(cls, name, ranks="mechanics:2, circulation:1"):
-        return shipped_scene(cls.tmp, "cfd_left_heart_kinematic.prm", name, cls.tmp / "left_heart", cls.builder,
+        return shipped_scene(cls.tmp, "cfd_left_heart_kinematic.prm", name, cls.tmp / cls.case[1], cls.builder,
                              [(r"set Time step\s*=.*", "set Time step = 1e-3"), (r"set End time\s*=.*", "set End time = 0.07"),
                               (r"set Participants\s*=.*", f"set Participants = {ranks}"),
                               (r"(subsection Output\n)", "\\1  set Checkpoint every = 20\n")])
@@ -170,7 +184,39 @@ class KinematicLeftHeartRestart(SameTables):
         # GMRES's tolerance (1e-6 relative) on another partition, over 30 steps: 1e-7 measured
         # in the flows and pressures, 7.6e-6 in the volume balance (a difference of nearly equal
         # volumes, relative to its own largest value).
-        self.assert_same_tables("ranks", 5e-5)
+        self.assert_same_tables("ranks", 5e-5, counts=False)
+
+
+class FsiTubeRestart(ShippedScene):
+    """configs/fsi_tube.prm at CI size (3 mm, 40 steps of 0.1 ms; mechanics_fsi_solver and
+    ale_solver), a checkpoint every 15 steps."""
+    tables = ("fsi.csv", "ale.csv")
+
+    case = ("preprocess_fsi_tube.prm", "tube", 0.003)
+
+    @classmethod
+    def scene(cls, name, ranks="mechanics:2, ale:1"):
+        return shipped_scene(cls.tmp, "fsi_tube.prm", name, cls.tmp / cls.case[1], cls.builder,
+                             [(r"set End time\s*=.*", "set End time = 0.004"),
+                              (r"set Participants\s*=.*", f"set Participants = {ranks}"),
+                              (r"(subsection Output\n)", "\\1  set Checkpoint every = 15\n")])
+
+    def continue_after_a_kill(self, name, ranks):
+        r = launch(self.tmp, self.scene(name), fault="mechanics_fsi_solver:35:kill")
+        self.assertNotEqual(r.returncode, 0, r.stdout)
+        r = launch(self.tmp, self.scene(name, ranks), "--restart")
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        log = (self.tmp / name / "logs" / "mpirun.log").read_text()
+        for program in ("mechanics_fsi_solver", "ale_solver"):
+            self.assertRegex(log, rf"\[{program} 0\] continuing from .*step000000030\.h5")
+
+    def test_a_killed_run_continues_to_the_same_tables(self):
+        self.continue_after_a_kill("cut", "mechanics:2, ale:1")
+        self.assert_same_tables("cut", SAME_RANKS)
+
+    def test_another_rank_count_continues_within_the_krylov_tolerance(self):
+        self.continue_after_a_kill("ranks", "mechanics:1, ale:2")
+        self.assert_same_tables("ranks", 5e-5, counts=False)
 
 
 if __name__ == "__main__":
