@@ -78,7 +78,8 @@ namespace heart
     const std::string aside = file + ".tmp";
     {
       std::ofstream out(aside, std::ios::trunc);
-      out << "{\"state\": \"" << state << "\", \"step\": " << step << ", \"steps\": " << n_steps
+      out << "{\"state\": \"" << state << "\", \"step\": " << step << ", \"first_step\": " << first_step
+          << ", \"steps\": " << n_steps
           << ", \"time\": " << time << ", \"end_time\": " << end_time
           << ", \"wall\": " << elapsed_seconds() << "}\n";
     }

@@ -154,8 +154,9 @@ def progress_line(rows, wall):
     fraction = {w: (r["step"] / r["steps"] if r["steps"] else 1.0) for w, r in rows.items()}
     slowest = min(fraction, key=fraction.get)
     r, f = rows[slowest], fraction[slowest]
-    eta = r["wall"] * (1 - f) / f if f > 0 else float("nan")
-    eta_text = format_duration(eta) if f > 0 else "?"
+    # The wall time counts from the run's first step: a restart's is not 0.
+    done = r["step"] - r.get("first_step", 0)
+    eta_text = format_duration(r["wall"] * (r["steps"] - r["step"]) / done) if done > 0 else "?"
     return (f"step {r['step']}/{r['steps']}  t = {r['time']:.4g} s  wall {format_duration(wall)}"
             f"  ETA {eta_text}  slowest: {slowest} ({100 * f:.0f}%)")
 

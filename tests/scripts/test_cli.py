@@ -1,10 +1,25 @@
 """--help, --print-defaults and --check of circulation_solver, and its bad-input errors."""
 
+import sys
 import unittest
 
 from support import BUILD, CIRCULATION, SOURCE, TemporaryFolder, circulation_scene, run, scene
 
 EP = BUILD / "bin" / "ep_solver"
+
+
+class ProgressLine(unittest.TestCase):
+    """The launcher's progress line takes its ETA from the steps this run made: a restarted run
+    starts at its checkpoint, with its wall time at 0."""
+
+    def test_the_eta_counts_the_steps_of_this_run(self):
+        sys.path.insert(0, str(SOURCE / "scripts"))
+        import launcher
+        fresh = {"ep_solver": {"step": 50, "first_step": 0, "steps": 100, "time": 0.05, "wall": 10.0}}
+        self.assertIn("ETA 10.0 s", launcher.progress_line(fresh, 10.0))
+        restarted = {"ep_solver": {"step": 60, "first_step": 50, "steps": 100, "time": 0.06, "wall": 10.0}}
+        self.assertIn("ETA 40.0 s", launcher.progress_line(restarted, 10.0))
+        self.assertIn("ETA ?", launcher.progress_line({"ep_solver": dict(restarted["ep_solver"], step=50)}, 1.0))
 
 
 class CommandLine(unittest.TestCase):
