@@ -268,30 +268,15 @@ namespace heart::ale
 
   void MeshLifting::save(CheckpointWriter &out) const
   {
-    const std::vector<std::uint64_t> ids = space.owned_node_ids();
-    std::vector<double>              values(2 * ids.size());
-    for (std::size_t i = 0; i < ids.size(); ++i)
-    {
-      const auto dof    = space.owned().nth_index_in_set(i);
-      values[2 * i]     = accepted(dof);
-      values[2 * i + 1] = previous(dof);
-    }
-    out.add_field("ale d^n and d^n-1", ids, values, 2);
+    space.save(out, "ale d^n", accepted);
+    space.save(out, "ale d^n-1", previous);
     out.add("ale has d^n-1", {double(has_previous)});
   }
 
   void MeshLifting::restore(const CheckpointReader &in)
   {
-    const std::vector<std::uint64_t> ids    = space.owned_node_ids();
-    const std::vector<double>        values = in.get_field("ale d^n and d^n-1", ids, 2);
-    for (std::size_t i = 0; i < ids.size(); ++i)
-    {
-      const auto dof = space.owned().nth_index_in_set(i);
-      accepted(dof)  = values[2 * i];
-      previous(dof)  = values[2 * i + 1];
-    }
-    accepted.compress(dealii::VectorOperation::insert);
-    previous.compress(dealii::VectorOperation::insert);
+    space.restore(in, "ale d^n", accepted);
+    space.restore(in, "ale d^n-1", previous);
     has_previous     = in.get("ale has d^n-1").at(0) != 0;
     ghosted_accepted = accepted;
     space.gather(ghosted_accepted, gathered_base);

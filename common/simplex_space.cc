@@ -1,4 +1,5 @@
 #include "simplex_space.h"
+#include "checkpoint.h"
 #include "errors.h"
 #include "field_series.h"
 
@@ -127,6 +128,24 @@ namespace heart
     if (std::count(ids.begin(), ids.end(), none) > 0)
       throw RunError("SimplexSpace::owned_node_ids: an owned DoF lies on no owned cell");
     return ids;
+  }
+
+  void SimplexSpace::save(CheckpointWriter &out, const std::string &name,
+                          const dealii::PETScWrappers::MPI::Vector &v) const
+  {
+    std::vector<double> values(owned_dofs.n_elements());
+    for (std::size_t i = 0; i < values.size(); ++i)
+      values[i] = v(owned_dofs.nth_index_in_set(i));
+    out.add_field(name, owned_node_ids(), values, 1);
+  }
+
+  void SimplexSpace::restore(const CheckpointReader &in, const std::string &name,
+                             dealii::PETScWrappers::MPI::Vector &v) const
+  {
+    const std::vector<double> values = in.get_field(name, owned_node_ids(), 1);
+    for (std::size_t i = 0; i < values.size(); ++i)
+      v(owned_dofs.nth_index_in_set(i)) = values[i];
+    v.compress(dealii::VectorOperation::insert);
   }
 
   void SimplexSpace::gather(const dealii::PETScWrappers::MPI::Vector &ghosted, std::vector<double> &out) const

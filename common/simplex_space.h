@@ -20,6 +20,9 @@
 
 namespace heart
 {
+  class CheckpointWriter;
+  class CheckpointReader;
+
   /// A case mesh distributed over a communicator: every rank keeps its METIS part of the
   /// (setup-time, serial) mesh as a fully distributed triangulation, with the P1 mapping that
   /// every function taking a mapping needs on simplices (the default MappingQ1 crashes there).
@@ -84,6 +87,9 @@ namespace heart
     /// P2) and its place among that entity's DoFs. A checkpoint stores fields by these ids, so
     /// that a run can continue on another rank count.
     std::vector<std::uint64_t> owned_node_ids() const;
+    /// An owned vector of this space into a checkpoint by owned_node_ids(), and back.
+    void save(CheckpointWriter &out, const std::string &name, const dealii::PETScWrappers::MPI::Vector &v) const;
+    void restore(const CheckpointReader &in, const std::string &name, dealii::PETScWrappers::MPI::Vector &v) const;
 
     /// A vector of owned entries, and one with the ghosts too.
     dealii::PETScWrappers::MPI::Vector owned_vector() const;

@@ -164,11 +164,7 @@ namespace heart::mechanics
 
   void FluidDynamics::save(CheckpointWriter &out) const
   {
-    const std::vector<std::uint64_t> ids = space.owned_node_ids();
-    std::vector<double>              values(ids.size());
-    for (std::size_t i = 0; i < ids.size(); ++i)
-      values[i] = u(space.owned().nth_index_in_set(i));
-    out.add_field("fluid u and p", ids, values, 1);
+    space.save(out, "fluid u and p", u);
     // d_ALE^n at every cell's vertices, named by the mesh vertex (a vertex of several cells
     // comes once per cell, with the same value): ale_solver's lifting, from which the next
     // step's u_ALE is taken.
@@ -186,11 +182,7 @@ namespace heart::mechanics
 
   void FluidDynamics::restore(const CheckpointReader &in, double t)
   {
-    const std::vector<std::uint64_t> ids    = space.owned_node_ids();
-    const std::vector<double>        values = in.get_field("fluid u and p", ids, 1);
-    for (std::size_t i = 0; i < ids.size(); ++i)
-      u(space.owned().nth_index_in_set(i)) = values[i];
-    u.compress(dealii::VectorOperation::insert);
+    space.restore(in, "fluid u and p", u);
     ghosted = u;
     space.gather(ghosted, gathered_u);
     old  = ghosted;

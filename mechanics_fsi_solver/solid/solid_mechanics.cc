@@ -486,28 +486,16 @@ namespace heart::mechanics
 
   void SolidMechanics::save(CheckpointWriter &out) const
   {
-    const std::vector<std::uint64_t> ids = space->owned_node_ids();
-    for (const auto &[name, v] : {std::pair{"solid d^n", &previous}, std::pair{"solid d^n-1", &older}})
-    {
-      std::vector<double> values(ids.size());
-      for (std::size_t i = 0; i < ids.size(); ++i)
-        values[i] = (*v)(owned().nth_index_in_set(i));
-      out.add_field(name, ids, values, 1);
-    }
+    space->save(out, "solid d^n", previous);
+    space->save(out, "solid d^n-1", older);
   }
 
   void SolidMechanics::restore(const CheckpointReader &in)
   {
     if (!time_stepping())
       throw RunError("SolidMechanics::restore: start_time_stepping first");
-    const std::vector<std::uint64_t> ids = space->owned_node_ids();
-    for (const auto &[name, v] : {std::pair{"solid d^n", &previous}, std::pair{"solid d^n-1", &older}})
-    {
-      const std::vector<double> values = in.get_field(name, ids, 1);
-      for (std::size_t i = 0; i < ids.size(); ++i)
-        (*v)(owned().nth_index_in_set(i)) = values[i];
-      v->compress(dealii::VectorOperation::insert);
-    }
+    space->restore(in, "solid d^n", previous);
+    space->restore(in, "solid d^n-1", older);
     ghosted_previous = previous;
     ghosted_older    = older;
     restore(previous);
