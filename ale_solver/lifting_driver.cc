@@ -129,7 +129,7 @@ namespace heart::ale
                          step * context.scene.time_step);
     lifting.save(out);
     series.save(out);
-    out.add("ale csv bytes", {csv ? double(csv->size()) : 0.0});
+    save_csv_size(out, "ale.csv", csv.get());
     counts.save(out, "ale counts", linear.n_preconditioner_setups());
     out.add_record("ale rows", rows);
     out.add("ale worst quality", {worst.min_det_F, worst.best_quality, worst.worst_quality, double(worst.inverted),
@@ -169,9 +169,7 @@ namespace heart::ale
       {"t", "s"},          {"min_det_F", ""},        {"best_quality", ""},        {"worst_quality", ""},
       {"inverted_elements", ""}, {"volume_change", ""}, {"ejection_fraction", ""}, {"newton_iterations", ""},
       {"krylov_iterations", ""}, {"step_seconds", "s"}};
-    const std::string path = output_dir + "/ale.csv";
-    csv = restart ? std::make_unique<CsvWriter>(path, columns, std::uint64_t(restart->get("ale csv bytes").at(0)))
-                  : std::make_unique<CsvWriter>(path, columns);
+    csv = open_csv(output_dir, "ale.csv", columns, restart);
   }
 
   void LiftingDriver::write_row(double t, const NewtonRecord &record, const MeshQuality &q, double seconds)

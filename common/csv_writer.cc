@@ -1,5 +1,7 @@
 #include "csv_writer.h"
 
+#include "checkpoint.h"
+
 #include "errors.h"
 
 #include <cstring>
@@ -108,5 +110,18 @@ namespace heart
     if (at < 0)
       throw RunError("cannot tell the size of '" + path + "': " + std::strerror(errno));
     return std::uint64_t(at);
+  }
+
+  std::unique_ptr<CsvWriter> open_csv(const std::string &dir, const std::string &name,
+                                      const std::vector<CsvWriter::Column> &columns, const CheckpointReader *restart)
+  {
+    const std::string path = dir + "/" + name;
+    return restart ? std::make_unique<CsvWriter>(path, columns, std::uint64_t(restart->get(name + " bytes").at(0)))
+                   : std::make_unique<CsvWriter>(path, columns);
+  }
+
+  void save_csv_size(CheckpointWriter &out, const std::string &name, CsvWriter *csv)
+  {
+    out.add(name + " bytes", {csv ? double(csv->size()) : 0.0});
   }
 } // namespace heart

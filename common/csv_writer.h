@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -44,4 +45,14 @@ namespace heart
     std::uint64_t                         whole_bytes = 0; ///< file size after the last whole write
     std::chrono::steady_clock::time_point last_flush;
   };
+
+  class CheckpointWriter;
+  class CheckpointReader;
+
+  /// <dir>/<name> (the root's; other ranks pass null to save_csv_size): a new file, or with
+  /// `restart` the earlier run's, cut back to its size at that checkpoint and continued.
+  std::unique_ptr<CsvWriter> open_csv(const std::string &dir, const std::string &name,
+                                      const std::vector<CsvWriter::Column> &columns, const CheckpointReader *restart);
+  /// The size of the file `name` into a checkpoint (collective; `csv` is null off the root).
+  void save_csv_size(CheckpointWriter &out, const std::string &name, CsvWriter *csv);
 } // namespace heart

@@ -566,18 +566,15 @@ namespace heart::ep
   {
     if (!context.logger.is_root())
       return;
-    const auto open = [&](const std::string &name, const std::vector<CsvWriter::Column> &columns, const char *key) {
-      const std::string path = context.output_dir + "/" + name;
-      return restart ? std::make_unique<CsvWriter>(path, columns, std::uint64_t(restart->get(key).at(0)))
-                     : std::make_unique<CsvWriter>(path, columns);
-    };
     if (with_force)
-      out.force_trace = open("force.csv", {{"t", "s"}, {"T_act_mean", "kPa"}, {"T_act_max", "kPa"}, {"SL_mean", "um"},
-                                           {"SL_max", "um"}}, "force csv bytes");
+      out.force_trace = open_csv(context.output_dir, "force.csv",
+                                 {{"t", "s"}, {"T_act_mean", "kPa"}, {"T_act_max", "kPa"}, {"SL_mean", "um"},
+                                  {"SL_max", "um"}},
+                                 restart);
     std::vector<CsvWriter::Column> columns = {{"t", "s"}};
     for (const auto &name : probe_names)
       columns.push_back({"V_" + name, "mV"});
-    out.traces = open("probes.csv", columns, "probes csv bytes");
+    out.traces = open_csv(context.output_dir, "probes.csv", columns, restart);
   }
 
   void EpSolver::write_checkpoint(const RunContext &context, long step, const Monodomain &model,
@@ -598,8 +595,8 @@ namespace heart::ep
     }
     if (out.series)
       out.series->save(file);
-    file.add("force csv bytes", {out.force_trace ? double(out.force_trace->size()) : 0.0});
-    file.add("probes csv bytes", {out.traces ? double(out.traces->size()) : 0.0});
+    save_csv_size(file, "force.csv", out.force_trace.get());
+    save_csv_size(file, "probes.csv", out.traces.get());
     file.commit();
   }
 

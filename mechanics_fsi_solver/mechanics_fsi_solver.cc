@@ -64,16 +64,15 @@ namespace heart::mechanics
   class ShorteningRecord
   {
   public:
-    /// With `restart`, the beat under way and the CSV continue from that checkpoint.
-    ShorteningRecord(const LongitudinalShortening &lfs, Logger &logger, const std::string &csv_file,
+    /// shortening.csv in `output_dir`; with `restart`, the beat under way and the CSV continue
+    /// from that checkpoint.
+    ShorteningRecord(const LongitudinalShortening &lfs, Logger &logger, const std::string &output_dir,
                      const CheckpointReader *restart)
       : lfs(lfs), logger(logger)
     {
-      const std::vector<CsvWriter::Column> columns = {{"beat", ""}, {"L_ED", "mm"}, {"L_ES", "mm"}, {"LFS", "%"}};
       if (logger.is_root())
-        csv = restart ? std::make_unique<CsvWriter>(csv_file, columns,
-                                                    std::uint64_t(restart->get("shortening csv bytes").at(0)))
-                      : std::make_unique<CsvWriter>(csv_file, columns);
+        csv = open_csv(output_dir, "shortening.csv", {{"beat", ""}, {"L_ED", "mm"}, {"L_ES", "mm"}, {"LFS", "%"}},
+                       restart);
       if (!restart)
         return;
       this->lfs.set_state(restart->get("shortening state"));
@@ -102,7 +101,7 @@ namespace heart::mechanics
       out.add("shortening state", lfs.state());
       out.add("shortening last beat", last ? std::vector<double>{double(last->number), last->L_ED, last->L_ES, last->LFS}
                                            : std::vector<double>());
-      out.add("shortening csv bytes", {csv ? double(csv->size()) : 0.0});
+      save_csv_size(out, "shortening.csv", csv.get());
     }
 
     void summarise(Summary &summary) const
@@ -469,7 +468,7 @@ namespace heart::mechanics
       return nullptr;
     const LongitudinalShortening lfs(vector(points[unsigned(apex)]), vector(origin), context.scene.heartbeat_period(),
                                      context.scene.time_step);
-    auto record = std::make_unique<ShorteningRecord>(lfs, context.logger, context.output_dir + "/shortening.csv", restart);
+    auto record = std::make_unique<ShorteningRecord>(lfs, context.logger, context.output_dir, restart);
     if (!restart)
       record->add(0, solid.cavity_volume(unsigned(cavity), origin, cavity_subdomain), solid.deformed()[unsigned(apex)]);
     return record;
@@ -491,9 +490,7 @@ namespace heart::mechanics
     columns.push_back({"kinetic_energy", "J"});
     columns.push_back({"strain_energy", "J"});
     columns.push_back({"newton_iterations", ""});
-    const std::string path = context.output_dir + "/dynamics.csv";
-    return restart ? std::make_unique<CsvWriter>(path, columns, std::uint64_t(restart->get("dynamics csv bytes").at(0)))
-                   : std::make_unique<CsvWriter>(path, columns);
+    return open_csv(context.output_dir, "dynamics.csv", columns, restart);
   }
 
   void MechanicsFsiSolver::write_checkpoint(const RunContext &context, long step, SolidDriver &driver,
@@ -506,7 +503,7 @@ namespace heart::mechanics
     outputs.series->save(out);
     if (outputs.shortening)
       outputs.shortening->save(out);
-    out.add("dynamics csv bytes", {outputs.csv ? double(outputs.csv->size()) : 0.0});
+    save_csv_size(out, "dynamics.csv", outputs.csv.get());
     out.add("iteration counts", {double(outputs.newton), double(outputs.coupling_iterations)});
     out.commit();
   }

@@ -134,7 +134,7 @@ namespace heart::mechanics
     if (valves)
       valves->save(out);
     series.save(out);
-    out.add("fluid csv bytes", {csv ? double(csv->size()) : 0.0});
+    save_csv_size(out, "fluid.csv", csv.get());
     counts.save(out, "fluid counts", linear.n_preconditioner_setups());
     out.add("fluid run figures", {largest_error, largest_l2, outflow_volume});
     out.add("fluid last row", last_row);
@@ -254,9 +254,7 @@ namespace heart::mechanics
     }
     columns.insert(columns.end(), {{"divergence_L1", "m^3/s"}, {"volume", "m^3"}, {"volume_balance", "m^3"},
                                    {"newton_iterations", ""}});
-    const std::string path = context.output_dir + "/fluid.csv";
-    csv = restart ? std::make_unique<CsvWriter>(path, columns, std::uint64_t(restart->get("fluid csv bytes").at(0)))
-                  : std::make_unique<CsvWriter>(path, columns);
+    csv = open_csv(context.output_dir, "fluid.csv", columns, restart);
   }
 
   void FlowDriver::write_row(double t, unsigned int newton)

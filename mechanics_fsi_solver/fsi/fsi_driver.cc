@@ -129,7 +129,7 @@ namespace heart::mechanics
     solid.save(out);
     flow_series.save(out);
     wall_series.save(out);
-    out.add("fsi csv bytes", {csv ? double(csv->size()) : 0.0});
+    save_csv_size(out, "fsi.csv", csv.get());
     counts.save(out, "fsi counts", linear.n_preconditioner_setups());
     out.add("fsi volumes", {inflow_volume, largest_change, largest_imbalance});
     // The stations' radial displacement over time, station after station, for the wave's speed.
@@ -188,9 +188,7 @@ namespace heart::mechanics
                                    {"newton_iterations", ""},
                                    {"gmres_iterations", ""},
                                    {"step_seconds", "s"}});
-    const std::string path = context.output_dir + "/fsi.csv";
-    csv = restart ? std::make_unique<CsvWriter>(path, columns, std::uint64_t(restart->get("fsi csv bytes").at(0)))
-                  : std::make_unique<CsvWriter>(path, columns);
+    csv = open_csv(context.output_dir, "fsi.csv", columns, restart);
   }
 
   void FsiDriver::write_row(double t, unsigned int newton_iterations, unsigned int gmres, double seconds)
