@@ -3,6 +3,7 @@ add_library(heart_common STATIC
   csv_writer.cc
   fault_injection.cc
   dealii_mesh.cc
+  fibre_field.cc
   field_series.cc
   simplex_space.cc
   logger.cc

@@ -84,41 +84,6 @@ namespace heart
         throw RunError("vertex_of_dof: a locally relevant DoF is on no local cell (not a P1 DoFHandler?)");
     return vertex;
   }
-  std::array<dealii::Tensor<1, 3>, 3> interpolate_frame(const TetMesh &mesh, const std::array<PointField, 3> &frame,
-                                                        std::size_t cell, const dealii::Point<3> &x)
-  {
-    // Fibres and sheets are axes, not arrows: f and -f are the same fibre, and neighbouring
-    // vertices may carry either sign (the Land ellipsoid's helix turns f into -f through the
-    // wall, so a cell across the wall holds both, and their plain interpolant cancels). Each
-    // vertex's vectors are signed as the nearest vertex's before they are interpolated. (The
-    // dominant axis of the interpolated f ⊗ f would not need the signs, but it is undefined
-    // between two vertices 90° apart, which a cell across the Land wall at h = 1.5 mm has.)
-    const auto  &v         = mesh.cells[cell];
-    const double lambda[4] = {1 - x[0] - x[1] - x[2], x[0], x[1], x[2]};
-    unsigned int nearest   = 0;
-    for (unsigned int k = 1; k < 4; ++k)
-      nearest = lambda[k] > lambda[nearest] ? k : nearest;
-    const auto interpolated = [&](const PointField &field) {
-      dealii::Tensor<1, 3> sum;
-      for (unsigned int k = 0; k < 4; ++k)
-      {
-        double along = 0;
-        for (unsigned int a = 0; a < 3; ++a)
-          along += field.values[3 * v[k] + a] * field.values[3 * v[nearest] + a];
-        for (unsigned int a = 0; a < 3; ++a)
-          sum[a] += (along < 0 ? -lambda[k] : lambda[k]) * field.values[3 * v[k] + a];
-      }
-      return sum;
-    };
-    dealii::Tensor<1, 3> f = interpolated(frame[0]), s = interpolated(frame[1]);
-    f /= f.norm();
-    s -= (s * f) * f;
-    s /= s.norm();
-    if (!std::isfinite(f.norm() + s.norm()))
-      throw RunError("fibres: the interpolated fibre frame of cell " + std::to_string(cell) + " vanishes");
-    return {{f, s, dealii::cross_product_3d(f, s)}};
-  }
-
   std::vector<LocatedPoint> locate_points(const dealii::DoFHandler<3> &dofs, const dealii::Mapping<3> &mapping,
                                           const std::vector<dealii::Point<3>> &points)
   {

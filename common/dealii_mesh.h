@@ -33,13 +33,6 @@ namespace heart
   std::vector<unsigned int> vertex_of_dof(const dealii::DoFHandler<3> &dofs, const TetMesh &mesh,
                                           const dealii::IndexSet &relevant);
 
-  /// A per-vertex frame (f0, s0, n0 fields of a case folder) at a point of a cell, given in the
-  /// cell's unit coordinates: the P1 interpolants of f0 and s0 with each vertex's vectors signed
-  /// as the nearest vertex's (fibres are axes: vertices may carry f or -f), orthonormalised,
-  /// n = f × s. `cell` is the mesh (coarse) cell index.
-  std::array<dealii::Tensor<1, 3>, 3> interpolate_frame(const TetMesh &mesh, const std::array<PointField, 3> &frame,
-                                                        std::size_t cell, const dealii::Point<3> &unit);
-
   /// Where a point lies: on the one rank that answers for it (the lowest that holds it), the
   /// DoFs of its cell and its unit coordinates there.
   struct LocatedPoint

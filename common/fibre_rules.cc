@@ -38,30 +38,38 @@ namespace heart
     }
   } // namespace
 
-  FibreFrame bayer_frame(double d, const Point3 &grad_d, const Point3 &grad_ab, const FibreAngles &a,
-                         const Point3 &fallback_transmural, const Point3 &fallback_longitudinal)
+  std::optional<FibreFrame> rotated_frame(const Point3 &grad_t, const Point3 &grad_l, double helix, double sheet)
   {
     // The wall normal first, then the longitudinal direction within the wall's tangent plane:
     // Bayer et al. orthogonalise the other way round, which tilts the fibres out of the wall
     // where ∇ab is not tangent to it (near the apex: helix angles off by up to 3° at h = 5 mm).
-    const Point3 e_t = normalised(dot(grad_d, grad_d) > 0 ? grad_d : fallback_transmural, "transmural");
-    auto tangential = [&e_t](const Point3 &x) { return combine(1, x, -dot(x, e_t), e_t); };
-    Point3 l = tangential(grad_ab);
-    // Inside a Dirichlet set (the apex region) ∇ab vanishes: the long axis takes its place, and
-    // where even that is normal to the wall (the apex itself) any tangent direction will do.
-    if (!(dot(l, l) > 1e-12 * dot(grad_ab, grad_ab)) || dot(l, l) == 0)
-      l = tangential(fallback_longitudinal);
-    if (!(dot(l, l) > 1e-12))
-      l = tangential(std::abs(e_t[0]) < 0.9 ? Point3{1, 0, 0} : Point3{0, 1, 0});
-    const Point3 e_l = normalised(l, "apicobasal");
-    const Point3 e_c = cross(e_l, e_t);
-    const double t   = std::clamp(d, 0.0, 1.0);
-    return rotate(e_c, e_l, e_t, degree * (a.helix_endo + (a.helix_epi - a.helix_endo) * t),
-                  degree * (a.sheet_endo + (a.sheet_epi - a.sheet_endo) * t));
+    const double normal = dot(grad_t, grad_t);
+    if (!(normal > 0))
+      return std::nullopt;
+    const Point3 e_t = combine(1 / std::sqrt(normal), grad_t, 0, grad_t);
+    const Point3 l   = combine(1, grad_l, -dot(grad_l, e_t), e_t);
+    if (!(dot(l, l) > 1e-12 * dot(grad_l, grad_l)) || dot(l, l) == 0)
+      return std::nullopt;
+    const Point3 e_l = normalised(l, "longitudinal");
+    return rotate(cross(e_l, e_t), e_l, e_t, degree * helix, degree * sheet);
   }
 
-  FibreFrame land_ellipsoid_frame(const Point3 &x, double r_s, double r_l, double w_s, double w_l,
-                                  double helix_endo, double helix_epi)
+  FibreFrame bayer_frame(double d, const Point3 &grad_d, const Point3 &grad_ab, const FibreAngles &a,
+                         const Point3 &fallback_transmural, const Point3 &fallback_longitudinal)
+  {
+    const Point3 e_t   = dot(grad_d, grad_d) > 0 ? grad_d : fallback_transmural;
+    const double t     = std::clamp(d, 0.0, 1.0);
+    const double helix = a.helix_endo + (a.helix_epi - a.helix_endo) * t;
+    const double sheet = a.sheet_endo + (a.sheet_epi - a.sheet_endo) * t;
+    // Inside a Dirichlet set (the apex region) ∇ab vanishes: the long axis takes its place, and
+    // where even that is normal to the wall (the apex itself) any tangent direction will do.
+    for (const Point3 &l : {grad_ab, fallback_longitudinal, Point3{1, 0, 0}, Point3{0, 1, 0}})
+      if (const auto frame = rotated_frame(e_t, l, helix, sheet))
+        return *frame;
+    throw RunError("fibres: the transmural direction vanishes at a vertex");
+  }
+
+  std::pair<double, double> land_ellipsoid_coordinates(const Point3 &x, double r_s, double r_l, double w_s, double w_l)
   {
     const double rho = std::hypot(x[0], x[1]);
     auto level = [&](double t) {
@@ -78,14 +86,20 @@ namespace heart
       (level(mid) > 0 ? lo : hi) = mid;
     }
     const double t = 0.5 * (lo + hi);
+    // Land et al. 2015: x = a sin u cos v, y = a sin u sin v, z = c cos u with u in [-π, 0].
+    return {t, std::atan2(-rho / (r_s + w_s * t), x[2] / (r_l + w_l * t))};
+  }
+
+  FibreFrame land_ellipsoid_frame(const Point3 &x, double r_s, double r_l, double w_s, double w_l,
+                                  double helix_endo, double helix_epi)
+  {
+    const auto [t, u] = land_ellipsoid_coordinates(x, r_s, r_l, w_s, w_l);
     const double a = r_s + w_s * t, c = r_l + w_l * t;
-    // Land et al. 2015: x = a sin u cos v, y = a sin u sin v, z = c cos u with u in [-π, 0]. As
-    // sin u <= 0, the point's azimuth φ = atan2(y, x) is v + π: sin u = -ρ / a, cos v = -cos φ,
-    // sin v = -sin φ, so ∂x/∂u = (-a cos u cos φ, -a cos u sin φ, -c sin u), the meridian's
-    // tangent, and ∂x/∂v = -a sin u (-sin φ, cos φ, 0), whose direction stays defined at the apex.
-    const double sin_u = -std::min(1.0, rho / a), cos_u = std::clamp(x[2] / c, -1.0, 1.0);
+    // As sin u <= 0, the point's azimuth φ = atan2(y, x) is v + π: cos v = -cos φ, sin v = -sin φ,
+    // so ∂x/∂u = (-a cos u cos φ, -a cos u sin φ, -c sin u), the meridian's tangent, and
+    // ∂x/∂v = -a sin u (-sin φ, cos φ, 0), whose direction stays defined at the apex.
     const double phi = std::atan2(x[1], x[0]);
-    const Point3 e_u = normalised({-a * cos_u * std::cos(phi), -a * cos_u * std::sin(phi), -c * sin_u}, "meridional");
+    const Point3 e_u = normalised({-a * std::cos(u) * std::cos(phi), -a * std::cos(u) * std::sin(phi), -c * std::sin(u)}, "meridional");
     const Point3 e_v{-std::sin(phi), std::cos(phi), 0};
     const Point3 e_t = cross(e_v, e_u); // completes the right-handed tangent frame (normal)
     return rotate(e_v, e_u, normalised(e_t, "normal"), degree * (helix_endo + (helix_epi - helix_endo) * t), 0);

@@ -6,6 +6,7 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <numeric>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -72,8 +73,14 @@ namespace heart
     std::vector<std::size_t> tags;
     std::vector<double>      coords, parametric;
     gmsh::model::mesh::getNodes(tags, coords, parametric);
+    // gmsh lists nodes entity by entity (those of tagged faces first), not in the file's order.
+    // In tag order, a mesh that write_msh wrote (tags 1..n) reads back with its own vertex
+    // numbering, in which its case fields are stored.
+    std::vector<std::size_t> order(tags.size());
+    std::iota(order.begin(), order.end(), std::size_t(0));
+    std::sort(order.begin(), order.end(), [&tags](std::size_t a, std::size_t b) { return tags[a] < tags[b]; });
     std::unordered_map<std::size_t, unsigned int> index;
-    for (std::size_t i = 0; i < tags.size(); ++i)
+    for (const std::size_t i : order)
     {
       index[tags[i]] = points.size();
       points.push_back({coords[3 * i], coords[3 * i + 1], coords[3 * i + 2]});
@@ -418,7 +425,6 @@ namespace heart
       return it == tag_map.end() ? tag : it->second;
     }
 
-    // gmsh numbers nodes arbitrarily; the mesh keeps them in the order gmsh lists them.
     TetMesh read_msh(const std::string &file, const std::map<unsigned int, unsigned int> &tag_map)
     {
       // A session of its own: never call this while a gmsh model is being built.
@@ -694,5 +700,16 @@ namespace heart
                        " vertices; the mesh has " + std::to_string(n_vertices));
     check_h5(status, "reading " + name + " from " + file);
     return field;
+  }
+
+  bool has_field(const std::string &file, const std::string &name)
+  {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    const hid_t h5 = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (h5 < 0)
+      throw InputError(file + ": cannot open the field file");
+    const htri_t found = H5Lexists(h5, name.c_str(), H5P_DEFAULT);
+    H5Fclose(h5);
+    return found > 0;
   }
 } // namespace heart

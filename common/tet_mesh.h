@@ -93,7 +93,8 @@ namespace heart
   void write_vtu(const TetMesh &mesh, const std::string &file,
                  const std::vector<PointField> &fields = {});
 
-  /// The nodes of the current gmsh model, appended to `points`; returns gmsh's node tag -> index.
+  /// The nodes of the current gmsh model in tag order, appended to `points`; returns gmsh's node
+  /// tag -> index.
   std::unordered_map<std::size_t, unsigned int> read_gmsh_nodes(std::vector<Point3> &points);
 
   /// Reads a user mesh: gmsh .msh (any version gmsh reads, physical groups as tags) or VTK .vtu
@@ -109,4 +110,6 @@ namespace heart
   /// Reads the named field; throws InputError naming file and field if it is missing or its
   /// length does not match n_vertices.
   PointField read_field(const std::string &file, const std::string &name, std::size_t n_vertices);
+  /// Whether the field file has the named field (an InputError if the file cannot be opened).
+  bool has_field(const std::string &file, const std::string &name);
 } // namespace heart

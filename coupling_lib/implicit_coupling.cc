@@ -102,6 +102,13 @@ namespace heart::coupling
     return global;
   }
 
+  std::size_t FixedPointAccelerator::global_size(std::size_t local) const
+  {
+    unsigned long mine = local, total = 0;
+    MPI_Allreduce(&mine, &total, 1, MPI_UNSIGNED_LONG, MPI_SUM, comm);
+    return std::size_t(total);
+  }
+
   bool FixedPointAccelerator::converged(const std::vector<double> &x, const std::vector<double> &gx)
   {
     std::vector<double> r(x.size());
@@ -142,6 +149,15 @@ namespace heart::coupling
               first_V.insert(first_V.end(), old_dr.begin(), old_dr.end());
               first_W.insert(first_W.end(), old_dgx.begin(), old_dgx.end());
             }
+        // More columns than unknowns are linearly dependent, and on a residual that is linear
+        // only piecewise the least squares then mixes the newest secant with older ones (the
+        // cavity's one pressure while a valve closes: the iterates crept on at a rate of 0.92 and
+        // stopped at 50 iterations). The newest columns are kept, as many as there are unknowns.
+        const std::size_t unknowns = global_size(n);
+        if (dr.size() > unknowns)
+          dr.resize(unknowns), dgx.resize(unknowns);
+        if (first_V.size() > unknowns)
+          first_V.resize(unknowns), first_W.resize(unknowns);
         const auto &V = dr.empty() ? first_V : dr;
         const auto &W = dr.empty() ? first_W : dgx;
         // min |V alpha + r| through the (small) normal equations, with global products.

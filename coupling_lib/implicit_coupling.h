@@ -52,6 +52,7 @@ namespace heart::coupling
 
   private:
     double dot(const std::vector<double> &a, const std::vector<double> &b) const;
+    std::size_t global_size(std::size_t local) const;
 
     ImplicitSettings                 settings;
     MPI_Comm                         comm;

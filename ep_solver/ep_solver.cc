@@ -406,17 +406,7 @@ namespace heart::ep
     const TetMesh lv = submesh(solid, [](unsigned int m) { return m == tags::solid_lv; }, &parent);
     if (lv.cells.empty())
       throw InputError(file + ": no cell has the LV tag " + std::to_string(tags::solid_lv));
-    std::array<PointField, 3> frame;
-    const char *names[3] = {"f0", "s0", "n0"};
-    for (int k = 0; k < 3; ++k)
-    {
-      const PointField all = read_field(case_folder + "/solid_fields.h5", names[k], solid.points.size());
-      frame[k]             = {names[k], 3, std::vector<double>(3 * parent.size())};
-      for (std::size_t i = 0; i < parent.size(); ++i)
-        for (int d = 0; d < 3; ++d)
-          frame[k].values[3 * i + d] = all.values[3 * parent[i] + d];
-    }
-    model.create_from_mesh(lv, frame);
+    model.create_from_mesh(lv, FibreField::read(case_folder + "/solid_fields.h5", solid.points.size()).restricted(parent));
     return parent;
   }
 

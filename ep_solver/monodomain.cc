@@ -95,14 +95,10 @@ namespace heart::ep
     domain = std::make_unique<DistributedMesh>(comm, serial);
   }
 
-  void Monodomain::create_from_mesh(const TetMesh &case_mesh, const std::array<PointField, 3> &frame)
+  void Monodomain::create_from_mesh(const TetMesh &case_mesh, const FibreField &fibre_field)
   {
     Timers::Scope scope(timers.section("mesh"));
-    vertex_frame = frame;
-    for (const PointField &f : frame)
-      if (f.values.size() != 3 * case_mesh.points.size())
-        throw InputError("Electrophysiology: fibre field '" + f.name + "' has " + std::to_string(f.values.size() / 3) +
-                         " vertices; the mesh() has " + std::to_string(case_mesh.points.size()));
+    fibres = fibre_field;
     domain       = std::make_unique<DistributedMesh>(comm, case_mesh);
     own_vertices = domain->local_vertices();
   }
@@ -126,7 +122,7 @@ namespace heart::ep
       return;
     }
     for (unsigned int q = 0; q < quadrature.size(); ++q)
-      frames[q] = interpolate_frame(mesh(), vertex_frame, cell->id().get_coarse_cell_id(), quadrature.point(q));
+      frames[q] = fibres.at(mesh(), cell->id().get_coarse_cell_id(), quadrature.point(q));
   }
 
   void Monodomain::rebuild_operators()

@@ -2,6 +2,7 @@
 
 #include "activation_map.h"
 #include "conductivity_tensor.h"
+#include "fibre_field.h"
 #include "ionic_model.h"
 #include "simplex_space.h"
 #include "tet_mesh.h"
@@ -90,7 +91,7 @@ namespace heart::ep
     void create_slab(const Point<3> &lower, const Point<3> &upper, double dx);
     /// A case-folder mesh (docs/geometry.md), partitioned by METIS, with the fibre frame given
     /// per mesh vertex (f0, s0, n0) and interpolated to the quadrature points.
-    void create_from_mesh(const TetMesh &mesh, const std::array<PointField, 3> &frame);
+    void create_from_mesh(const TetMesh &mesh, const FibreField &fibres);
     /// Degrees of freedom, matrices, preconditioner and ionic states for steps of `dt` [s],
     /// each made of `substeps` monodomain/ionic substeps (N_EP of the reference paper).
     void setup(double dt, unsigned int substeps, const Stimulus &stimulus);
@@ -153,7 +154,7 @@ namespace heart::ep
       return cell_F.empty() ? parameters.F : cell_F[cell->active_cell_index()];
     }
     /// The fibre frame at each quadrature point of a cell: the uniform one of the parameters,
-    /// or the P1 interpolant of the vertex frames, orthonormalised.
+    /// or the case's (FibreField: its rule at the point where the case has one).
     void fibre_frames(const dealii::Triangulation<3>::cell_iterator &cell, const dealii::Quadrature<3> &quadrature,
                       std::vector<std::array<Tensor<1, 3>, 3>> &frames) const;
     /// The field as a deal.II vector with ghost entries (for cell-wise evaluation); with
@@ -197,7 +198,7 @@ namespace heart::ep
     std::vector<CellType>                       cell_types;
     std::vector<double>                         v_mV, I_ion, I_app_shape, I_stim;
     std::vector<Point<3>>                       points;
-    std::array<PointField, 3>                   vertex_frame; ///< f0, s0, n0 per mesh vertex
+    FibreField                                  fibres;
     std::vector<Tensor<2, 3>>                   cell_F;       ///< per active cell; empty: uniform F
     /// Where mesh vertex v is in local_vertices() (v must be one of them).
     std::size_t local_index(unsigned int v) const;

@@ -42,7 +42,7 @@ namespace heart::mechanics
     struct SolidCase
     {
       TetMesh                   mesh;
-      std::array<PointField, 3> frame;
+      FibreField                fibres;
       PointField                c_buf; ///< empty without a ring
     };
 
@@ -224,8 +224,9 @@ namespace heart::mechanics
       prm.declare_entry("Land ellipsoid midline", "false", Bool(),
                         "Write the deformed endo- and epicardial midlines of Land problems 2-3.");
       prm.declare_entry("Fibres", "case", Selection("case|Land ellipsoid rule"),
-                        "case: the case's vertex frames, interpolated to the quadrature points. Land "
-                        "ellipsoid rule: Land 2015 problem 3's analytic rule at each quadrature point.");
+                        "case: the case's fibre rule at each quadrature point, from its rule coordinates "
+                        "(its vertex frames interpolated where it has none). Land ellipsoid rule: Land "
+                        "2015 problem 3's analytic rule at each quadrature point, for comparison.");
     }
 
     void parse_parameters(dealii::ParameterHandler &prm, const SceneSettings &scene) override
@@ -514,7 +515,7 @@ namespace heart::mechanics
     SolidCase         c;
     c.mesh              = read_mesh(file, {});
     const std::size_t n = c.mesh.points.size();
-    c.frame = {{read_field(fields, "f0", n), read_field(fields, "s0", n), read_field(fields, "n0", n)}};
+    c.fibres = FibreField::read(fields, n);
     if (std::count(c.mesh.materials.begin(), c.mesh.materials.end(), tags::solid_ring) > 0)
       c.c_buf = read_field(fields, "c_buf", n);
     for (const auto &[id, pressure] : p.pressure)
@@ -588,7 +589,7 @@ namespace heart::mechanics
     for (unsigned int k = 1; k <= unloading_iterations; ++k)
     {
       SolidMechanics solid(context.comm, p, context.timers);
-      solid.create_from_mesh(unloaded.mesh, unloaded.frame, unloaded.c_buf);
+      solid.create_from_mesh(unloaded.mesh, unloaded.fibres, unloaded.c_buf);
       solid.setup();
       SolidDriver(context.comm, solid, p, context.timers).ramp([](const std::string &) {});
       const std::vector<double> d = solid.vertex_displacements();
@@ -773,7 +774,7 @@ namespace heart::mechanics
     Summary         summary;
     const SolidCase c = read_case();
     SolidMechanics  solid(context.comm, p, context.timers);
-    solid.create_from_mesh(c.mesh, c.frame, c.c_buf);
+    solid.create_from_mesh(c.mesh, c.fibres, c.c_buf);
     solid.setup();
     std::unique_ptr<FsiDriver> driver;
     {
@@ -804,7 +805,7 @@ namespace heart::mechanics
     if (unloading_iterations > 0)
       reference.mesh.points = unload(context, loaded, summary);
     SolidMechanics solid(context.comm, p, context.timers);
-    solid.create_from_mesh(reference.mesh, reference.frame, reference.c_buf);
+    solid.create_from_mesh(reference.mesh, reference.fibres, reference.c_buf);
     solid.setup();
     SolidDriver driver(context.comm, solid, p, context.timers);
     std::vector<Point<3>> tracked = points;

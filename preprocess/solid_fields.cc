@@ -4,8 +4,10 @@
 #include "mesh_tags.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <set>
+#include <tuple>
 
 namespace heart
 {
@@ -92,13 +94,20 @@ namespace heart
                                  ring = material_vertices(solid, tags::solid_ring);
     if (s.rule == SolidFieldSettings::Rule::cartesian)
       return out;
+    std::array<PointField, 4> rule;
+    for (unsigned int k = 0; k < 4; ++k)
+      rule[k] = {fibre_rule_fields[k], 1, std::vector<double>(n, -1)};
     if (s.rule == SolidFieldSettings::Rule::land_ellipsoid)
     {
       for (std::size_t v = 0; v < n; ++v)
       {
         const Point3 x{1e3 * solid.points[v][0], 1e3 * solid.points[v][1], 1e3 * solid.points[v][2]};
         set_frame(out.fields, v, land_ellipsoid_frame(x));
+        std::tie(rule[0].values[v], rule[1].values[v]) = land_ellipsoid_coordinates(x, 7, 17, 3, 3);
+        rule[2].values[v] = 90 - 180 * rule[0].values[v];
+        rule[3].values[v] = 0;
       }
+      out.fields.insert(out.fields.end(), rule.begin(), rule.end());
       return out;
     }
     if (lv.empty())
@@ -145,17 +154,22 @@ namespace heart
       const Point3 &p = lv_wall.mesh.points[i];
       axial[i] = ((p[0] - out.apex[0]) * axis[0] + (p[1] - out.apex[1]) * axis[1] + (p[2] - out.apex[2]) * axis[2]) / length;
     }
-    PointField ab_field{"apicobasal", 1, std::vector<double>(n, -1)}, depth_field{"transmural", 1, std::vector<double>(n, -1)};
+    PointField  ab_field{"apicobasal", 1, std::vector<double>(n, -1)};
+    const auto &a = s.lv_angles;
     for (std::size_t i = 0; i < lv_wall.parent.size(); ++i)
     {
       const unsigned int v = lv_wall.parent[i];
-      set_frame(out.fields, v, bayer_frame(depth[i], grad_depth[i], grad_ab[i], s.lv_angles,
+      set_frame(out.fields, v, bayer_frame(depth[i], grad_depth[i], grad_ab[i], a,
                                            radial(solid.points[v], out.apex, out.base_centre), axis));
-      ab_field.values[v]    = axial[i];
-      depth_field.values[v] = depth[i];
+      ab_field.values[v] = axial[i];
+      const double d     = std::clamp(depth[i], 0.0, 1.0);
+      rule[0].values[v]  = d;
+      rule[1].values[v]  = ab[i];
+      rule[2].values[v]  = a.helix_endo + (a.helix_epi - a.helix_endo) * d;
+      rule[3].values[v]  = a.sheet_endo + (a.sheet_epi - a.sheet_endo) * d;
     }
     out.fields.push_back(ab_field);
-    out.fields.push_back(depth_field);
+    out.fields.insert(out.fields.end(), rule.begin(), rule.end());
 
     // --- Stimulation points: the endocardial vertex nearest to each rule ---------------------
     for (const auto &[target_ab, angle] : s.stimulus_rules)

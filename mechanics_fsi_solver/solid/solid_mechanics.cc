@@ -30,11 +30,11 @@ namespace heart::mechanics
     , blend(guccione, ring_law)
   {}
 
-  void SolidMechanics::create_from_mesh(const TetMesh &case_mesh, const std::array<PointField, 3> &fibres,
+  void SolidMechanics::create_from_mesh(const TetMesh &case_mesh, const FibreField &fibre_field,
                                         const PointField &buffer)
   {
     Timers::Scope scope(timers.section("mesh"));
-    frame  = fibres;
+    fibres = fibre_field;
     c_buf  = buffer;
     domain = std::make_unique<DistributedMesh>(comm, case_mesh);
   }
@@ -156,9 +156,9 @@ namespace heart::mechanics
       local = {Tensor<1, 3>({r.f[0], r.f[1], r.f[2]}), Tensor<1, 3>({r.s[0], r.s[1], r.s[2]}),
                Tensor<1, 3>({r.n[0], r.n[1], r.n[2]})};
     }
-    else if (!frame[0].values.empty())
+    else
     {
-      const auto f = interpolate_frame(mesh(), frame, coarse, unit);
+      const auto f = fibres.at(mesh(), coarse, unit);
       local        = {f[0], f[1], f[2]};
     }
     buffer = 1;

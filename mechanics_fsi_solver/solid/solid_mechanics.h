@@ -3,6 +3,7 @@
 #include "block_linear_solver.h"
 #include "cell_matrix.h"
 #include "dealii_mesh.h"
+#include "fibre_field.h"
 #include "material_laws.h"
 #include "newton_solver.h"
 #include "reference_cells.h"
@@ -44,8 +45,7 @@ namespace heart::mechanics
     double ring_mu = 5e6, ring_kappa = 1e6;      ///< neo-Hookean of the ring [Pa] (paper table)
     double aorta_mu = 5.25e5, aorta_kappa = 1e6; ///< neo-Hookean of the aorta [Pa]
     /// Evaluate Land et al. 2015 problem 3's analytic fibre rule at every quadrature point
-    /// instead of interpolating the case's vertex frames (which under-resolve a helix that
-    /// turns 180° across a wall of one or two cells).
+    /// instead of the case's FibreField (a check of the latter on that problem).
     bool                             land_fibre_rule = false;
     std::vector<unsigned int>        clamped;   ///< boundary ids with d = 0
     std::map<unsigned int, double>   pressure;  ///< boundary id -> follower pressure [Pa] at full load
@@ -78,7 +78,7 @@ namespace heart::mechanics
     SolidMechanics(MPI_Comm comm, const SolidParameters &parameters, Timers &timers);
 
     /// The case mesh, its per-vertex fibre frame and (optionally, may be empty) c_buf.
-    void create_from_mesh(const TetMesh &mesh, const std::array<PointField, 3> &frame, const PointField &c_buf);
+    void create_from_mesh(const TetMesh &mesh, const FibreField &fibres, const PointField &c_buf);
     void setup();
 
     /// The load factor of the pressures and the uniform active tension (the ramp's).
@@ -211,7 +211,7 @@ namespace heart::mechanics
     Timers                                              &timers;
     std::unique_ptr<DistributedMesh>                     domain;
     std::unique_ptr<SimplexSpace>                        space;
-    std::array<PointField, 3>                            frame;
+    FibreField                                           fibres;
     PointField                                           c_buf;
     Guccione                                             guccione;
     NeoHookean                                           ring_law, aorta_law;

@@ -141,6 +141,10 @@ TEST(TetMesh, MshAndVtuFilesKeepVerticesCellsAndTags)
       write_vtu(m, file);
     const TetMesh r = read_mesh(file, {{1, 4}});
     ASSERT_EQ(r.cells.size(), m.cells.size()) << ext;
+    // Case fields are stored in the written mesh's vertex order: the reader must keep it.
+    ASSERT_EQ(r.points.size(), m.points.size()) << ext;
+    for (std::size_t v = 0; v < m.points.size(); ++v)
+      EXPECT_EQ(r.points[v], m.points[v]) << ext << ": vertex " << v;
     for (std::size_t c = 0; c < m.cells.size(); ++c)
     {
       EXPECT_EQ(r.materials[c], 4u) << "tag map applied";
@@ -158,6 +162,27 @@ TEST(TetMesh, MshAndVtuFilesKeepVerticesCellsAndTags)
   EXPECT_THROW(read_mesh(temporary("heart_no_such_mesh.msh"), {}), InputError);
   EXPECT_THROW(parse_tag_map("7:1, 8", "Tag map"), InputError);
   EXPECT_EQ(parse_tag_map(" 7:1, 8:20 ", "Tag map").at(8), 20u);
+}
+
+TEST(TetMesh, MshReaderKeepsTheVertexOrderOfAnInteriorFirstMesh)
+{
+  // Vertex 0 is interior: only cells use it, the tagged faces use 1-4. gmsh lists the nodes of
+  // faces first, so a reader that keeps gmsh's order would move it, and every per-vertex case
+  // field (fibres, c_buf) would land on another vertex.
+  TetMesh m;
+  m.points = {{0.25, 0.25, 0.25}, {0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  m.cells  = {{0, 2, 3, 4}, {1, 0, 3, 4}, {1, 2, 0, 4}, {1, 2, 3, 0}};
+  m.materials.assign(4, 1);
+  m.faces    = {{2, 3, 4}, {1, 3, 4}, {1, 2, 4}, {1, 2, 3}};
+  m.face_ids = {20, 20, 20, 20};
+  const std::string file = temporary("heart_interior_first.msh");
+  write_msh(m, file);
+  const TetMesh r = read_mesh(file, {});
+  std::remove(file.c_str());
+  ASSERT_EQ(r.points.size(), m.points.size());
+  for (std::size_t v = 0; v < m.points.size(); ++v)
+    EXPECT_EQ(r.points[v], m.points[v]) << "vertex " << v;
+  EXPECT_EQ(r.cells, m.cells);
 }
 
 TEST(TetMesh, FieldsRoundTripAndLengthCheck)

@@ -2,6 +2,7 @@
 // volumes, an analytic fibre frame, the c_buf bound, exact mesh conformity.
 
 #include "chamber_volume.h"
+#include "fibre_field.h"
 #include "fibre_rules.h"
 #include "geometries.h"
 #include "mesh_tags.h"
@@ -253,6 +254,41 @@ TEST(LandEllipsoid, CavityVolumeWithinOnePercentAndAnalyticFibres)
         const double around = -r.f[0] * std::sin(phi) + r.f[1] * std::cos(phi);
         EXPECT_NEAR(std::abs(t == 0.5 ? around : along), 1, 1e-6) << "u " << u << ", phi " << phi << ", t " << t;
       }
+}
+
+TEST(LandEllipsoid, CaseFibresFollowTheRuleInsideTheCells)
+{
+  // The case's fibres at one point per cell against the analytic rule there, at h = 2 mm (one
+  // or two cells across the wall, through which the helix turns by 180°): evaluated from the
+  // rule's coordinates, and, for comparison, interpolated from the vertex frames.
+  const Geometry      g = truncated_ellipsoid({7, 17, 3, 3, 5}, 2.0);
+  SolidFieldSettings  settings;
+  settings.rule = SolidFieldSettings::Rule::land_ellipsoid;
+  Timers              timers;
+  const SolidFields   s = compute_solid_fields(MPI_COMM_WORLD, g.mesh, settings, timers);
+  const FibreField    rule(s.fields), vertices({s.fields[0], s.fields[1], s.fields[2]});
+  ASSERT_TRUE(rule.has_rule());
+  const dealii::Point<3> unit(0.2, 0.3, 0.15);
+  double rule_error = 0, vertex_error = 0, worst = 0;
+  for (std::size_t c = 0; c < g.mesh.cells.size(); ++c)
+  {
+    Point3 x{0, 0, 0};
+    const double lambda[4] = {1 - unit[0] - unit[1] - unit[2], unit[0], unit[1], unit[2]};
+    for (unsigned int k = 0; k < 4; ++k)
+      for (unsigned int d = 0; d < 3; ++d)
+        x[d] += 1e3 * lambda[k] * g.mesh.points[g.mesh.cells[c][k]][d];
+    const FibreFrame exact = land_ellipsoid_frame(x);
+    auto angle = [&](const dealii::Tensor<1, 3> &f) {
+      return std::acos(std::min(1.0, std::abs(f[0] * exact.f[0] + f[1] * exact.f[1] + f[2] * exact.f[2]))) * 180 / M_PI;
+    };
+    const double e = angle(rule.at(g.mesh, c, unit)[0]);
+    rule_error += e / g.mesh.cells.size(), worst = std::max(worst, e);
+    vertex_error += angle(vertices.at(g.mesh, c, unit)[0]) / g.mesh.cells.size();
+  }
+  std::cout << "mean fibre angle error: rule " << rule_error << "°, interpolated vertex frames " << vertex_error
+            << "°; worst (rule) " << worst << "°\n";
+  EXPECT_LT(rule_error, 5.0); // measured 3.9°, the cells over 10° all in the apical cap (z < -14.7 mm)
+  EXPECT_GT(vertex_error, 20.0) << "the comparison is no longer the one documented";
 }
 
 TEST(Valves, OpenAndClosedConfigurationsKeepTheLeafletLength)

@@ -446,10 +446,12 @@ class LandEllipsoid(unittest.TestCase):
     result -12.330 / -15.457 mm) within 5 % and 1 % at this coarse mesh. The refinement is the
     long test land_refinement."""
 
-    def run_problem(self, tmp, config, name):
+    def run_problem(self, tmp, config, name, fibres=None):
         case = tmp / "case"
         builder = land_ellipsoid_builder(tmp, case, 0.002)
         text = (SOURCE / "configs" / config).read_text()
+        if fibres:
+            text = re.sub(r"set Fibres\s*=.*", f"set Fibres = {fibres}", text)
         text = re.sub(r"set Name\s*=.*", f"set Name = {name}", text)
         text = re.sub(r"set Folder\s*=.*", f"set Folder = {case}", text)
         text = re.sub(r"set Preprocessing scene\s*=.*", f"set Preprocessing scene = {builder}", text)
@@ -468,6 +470,11 @@ class LandEllipsoid(unittest.TestCase):
             self.assertAlmostEqual(contracted["epi_apex_z_mm"], -15.496, delta=0.1)
             self.assertAlmostEqual(contracted["endo_apex_z_mm"], -12.330, delta=0.05 * 12.330)
             self.assertAlmostEqual(contracted["epi_apex_z_mm"], -15.457, delta=0.01 * 15.457)
+            # The case's own fibres (its rule evaluated in the cells from the rule's coordinates,
+            # the heart scenes' path): measured 0.012 and 0.13 mm from the analytic rule.
+            case_fibres = self.run_problem(tmp, "mechanics_land_p3.prm", "p3_case", fibres="case")
+            self.assertAlmostEqual(case_fibres["endo_apex_z_mm"], contracted["endo_apex_z_mm"], delta=0.05)
+            self.assertAlmostEqual(case_fibres["epi_apex_z_mm"], contracted["epi_apex_z_mm"], delta=0.2)
 
 
 class Electromechanics(unittest.TestCase):
