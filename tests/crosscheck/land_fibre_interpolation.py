@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """How far the Land ellipsoid case's vertex frames, interpolated inside each cell the way
-mechanics_fsi_solver does (`interpolate_frame`, common/dealii_mesh.cc: signed as the nearest
-vertex's, then normalised), are from the benchmark's rule at the same points (docs/mechanics.md,
-problem 3). One random point per cell; reports the mean and median angle, and the apical cap's.
+FibreField does where a case has no rule coordinates (common/fibre_field.cc: signed as the
+nearest vertex's, then normalised), are from the benchmark's rule at the same points
+(docs/mechanics.md, problem 3). One random point per cell; reports the mean and median angle, and the apical cap's.
 
     python3 tests/crosscheck/land_fibre_interpolation.py CASE_FOLDER
 """
