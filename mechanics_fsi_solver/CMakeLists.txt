@@ -2,6 +2,7 @@
 # (common/: the cell matrix, Newton, the displacement solver), and the program with its couplings.
 
 add_library(solid_mechanics STATIC
+  solid/ep_link.cc
   solid/longitudinal_shortening.cc
   solid/material_laws.cc
   solid/reference_cells.cc
@@ -51,7 +52,7 @@ target_include_directories(fsi PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fsi)
 target_link_libraries(fsi solid_mechanics fluid_dynamics)
 deal_ii_setup_target(fsi)
 
-add_executable(mechanics_fsi_solver mechanics_fsi_solver.cc ep_link.cc cavity_link.cc)
+add_executable(mechanics_fsi_solver mechanics_fsi_solver.cc cavity_link.cc)
 target_link_libraries(mechanics_fsi_solver fsi solid_mechanics fluid_dynamics)
 deal_ii_setup_target(mechanics_fsi_solver)
 set_target_properties(mechanics_fsi_solver PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

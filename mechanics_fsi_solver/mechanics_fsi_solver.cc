@@ -338,7 +338,7 @@ namespace heart::mechanics
         fluid = FluidParameters::parse(prm, f, scene.time_step);
       if (monolithic)
         check_fsi(prm, scene);
-      if (fluid_only && !fluid.circulation_sections.empty() && !scene.names_participant("circulation"))
+      if ((fluid_only || monolithic) && !fluid.circulation_sections.empty() && !scene.names_participant("circulation"))
         throw InputError(f, "Mechanics/Fluid/Pressure boundaries", "p_in/p_out",
                          "the section pressures come from circulation_solver: the scene must name circulation");
       p.density                  = prm.get_double("Density");
@@ -349,8 +349,10 @@ namespace heart::mechanics
       remove_loads               = prm.get("Loads in time steps") == "removed";
       if (tension_source == "ep" && !scene.names_participant("ep"))
         throw InputError(f, "Mechanics/Active tension source", "ep", "needs the participant 'ep' in Scene/Participants");
-      if (tension_source == "ep" && !dynamics)
-        throw InputError(f, "Mechanics/Active tension source", "ep", "needs Mode = solid dynamics");
+      if (tension_source == "ep" && !dynamics && !monolithic)
+        throw InputError(f, "Mechanics/Active tension source", "ep", "needs Mode = solid dynamics or fsi");
+      if (tension_source == "function" && monolithic)
+        throw InputError(f, "Mechanics/Active tension source", "function", "Mode = fsi takes T_act from ep_solver (ep) only");
       if (tension_source == "function")
         check_function(tension_expression, 1, true, f, "Mechanics/Active tension function");
       circulation_pressure = prm.get("Cavity pressure source") == "circulation";
@@ -460,11 +462,6 @@ namespace heart::mechanics
                          "Mode = fsi pairs the P1 fluid's vertices with the solid's: P1 only");
       if (!fluid.mesh_motion.empty())
         throw InputError(f, "Mechanics/Fluid/Mesh motion", fluid.mesh_motion, "with Mode = fsi, ale_solver moves the mesh");
-      if (!fluid.circulation_sections.empty())
-        throw InputError(f, "Mechanics/Fluid/Pressure boundaries", "p_in/p_out",
-                         "Mode = fsi does not couple circulation_solver yet");
-      if (!fluid.valves.names.empty())
-        throw InputError(f, "Mechanics/Fluid/Valves/Valves", "", "Mode = fsi does not carry the valves yet");
     }
 
     /// The case's solid mesh and its fields (fibres; c_buf where the case has a ring).
@@ -849,8 +846,14 @@ namespace heart::mechanics
     // The coupling's set-up is collective over the launch.
     coupling::Coupling link(context.coupling_settings());
     AleLink            ale(link, driver->fluid_block(), tags::sigma);
+    std::unique_ptr<CirculationFlowLink> circulation;
+    std::unique_ptr<EpLink>              ep;
+    if (!fluid.circulation_sections.empty())
+      circulation = std::make_unique<CirculationFlowLink>(link);
+    if (tension_source == "ep")
+      ep = std::make_unique<EpLink>(link, solid);
     link.initialize();
-    driver->run(summary, ale);
+    driver->run(summary, {ale, circulation.get(), ep.get()});
     context.report_replay(link.finish());
     if (!context.logger.is_root())
       return;

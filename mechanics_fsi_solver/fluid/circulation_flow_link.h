@@ -1,6 +1,9 @@
 #pragma once
 
 #include "coupling.h"
+#include "fluid_dynamics.h"
+
+#include <map>
 
 #include <utility>
 
@@ -15,12 +18,15 @@ namespace heart::mechanics
   {
   public:
     explicit CirculationFlowLink(coupling::Coupling &link);
+    /// The exchange of step n+1 for `fluid`, whose sections (id: is a vein inlet) take the
+    /// pressures: Q^{n+1} of its u^n - u_ALE^{n+1} out, p^{n+1} in as their Neumann data.
+    void exchange(long step, FluidDynamics &fluid, const std::map<unsigned int, bool> &sections);
+  private:
     /// [m^3/s]: into the atrium through the vein sections, out through the aortic section.
     void send_flows(long step, double Q_PV, double Q_AV);
     /// p_in and p_out [Pa].
     std::pair<double, double> receive_pressures(long step);
 
-  private:
     coupling::Coupling &link;
   };
 } // namespace heart::mechanics

@@ -56,33 +56,15 @@ namespace heart::mechanics
       fluid.set_velocity(*exact);
     initial_volume = fluid.divergence_and_volume().second;
     if (!p.valves.names.empty())
-      open_valves();
+    {
+      valves = std::make_unique<RiisValves>(context.comm, p.valves, context.scene.case_folder, context.scene.file,
+                                            context.output_dir);
+      context.logger.info("valves: " + std::to_string(valves->check_in(fluid, context.scene.file)) +
+                          " fluid cells in their band");
+    }
     context.logger.info("fluid: " + std::to_string(fluid.n_vertices()) + " vertices, " +
                         std::to_string(space.n_dofs()) + " P1-P1 DoFs, " +
                         (p.element.newton ? "Newton" : "semi-implicit") + " BDF1");
-  }
-
-  void FlowDriver::open_valves()
-  {
-    valves = std::make_unique<RiisValves>(context.comm, p.valves, context.scene.case_folder, context.scene.file,
-                                          context.output_dir);
-    // Bad input before the run: a valve must cross the blood, a control volume lie in it.
-    for (const RiisValve &valve : valves->valves())
-      if (fluid.update_valve_band({valve}) == 0)
-        throw InputError(context.scene.file, "Mechanics/Fluid/Valves/Valves", valve.name(),
-                         "the valve surface does not cross the fluid domain (no cell within its half-thickness)");
-    for (const CaseControlVolume &v : valves->control_volumes())
-      try
-      {
-        fluid.mean_pressure_in(v);
-      }
-      catch (const RunError &)
-      {
-        throw InputError(context.scene.file, "Mechanics/Fluid/Valves/Control volumes", v.name,
-                         "the control volume holds no blood (control_volumes.csv of the case folder)");
-      }
-    context.logger.info("valves: " + std::to_string(fluid.update_valve_band(valves->valves())) +
-                        " fluid cells in their band");
   }
 
   std::vector<unsigned int> FlowDriver::sections() const
@@ -108,9 +90,14 @@ namespace heart::mechanics
     {
       const double t = step * dt;
       fluid.begin_step(t); // d_ALE^{n+1}, u_ALE^{n+1}, p_N(t^{n+1}), Dirichlet data
-      move_valves(t);      // from the control-volume pressures of u^n
+      if (valves)
+        for (const std::string &line : valves->step(t, fluid)) // by the control-volume pressures of u^n
+          context.logger.info(line);
       if (circulation)
-        exchange_with_circulation(step, *circulation);
+      {
+        Timers::Scope scope(context.timers.section("coupling exchange"));
+        circulation->exchange(step, fluid, p.circulation_sections); // Q^{n+1} out, p^{n+1} in
+      }
       const unsigned int iterations = solve_step(step, t);
       write_row(t, iterations); // before u^n moves on: the force's residual needs it
       fluid.accept_step();
@@ -150,7 +137,7 @@ namespace heart::mechanics
     if (valves)
     {
       valves->restore(in);
-      fluid.update_valve_band(valves->valves(), p.valves.valve_velocity ? valves->opening_rates() : std::vector<double>());
+      valves->place_in(fluid);
     }
     series.restore(in);
     open_time_series(&in);
@@ -162,49 +149,6 @@ namespace heart::mechanics
     last_row          = in.get("fluid last row");
     context.logger.info("continuing from " + in.file() + " (step " + std::to_string(in.step()) + ")");
     return long(in.step());
-  }
-
-  void FlowDriver::exchange_with_circulation(long step, CirculationFlowLink &circulation)
-  {
-    double Q_PV = 0, Q_AV = 0;
-    {
-      Timers::Scope scope(context.timers.section("fluid derived quantities"));
-      // Q_PV flows in through the vein sections, Q_AV out through the aortic one.
-      for (const auto &[id, inlet] : p.circulation_sections)
-        if (inlet)
-          Q_PV -= fluid.flow_rate(id);
-        else
-          Q_AV += fluid.flow_rate(id);
-    }
-    Timers::Scope scope(context.timers.section("coupling exchange"));
-    circulation.send_flows(step, Q_PV, Q_AV);
-    const auto [p_in, p_out] = circulation.receive_pressures(step);
-    for (const auto &[id, inlet] : p.circulation_sections)
-      fluid.set_section_pressure(id, inlet ? p_in : p_out);
-  }
-
-  std::vector<double> FlowDriver::control_volume_pressures() const
-  {
-    std::vector<double> pressures;
-    if (valves)
-      for (const CaseControlVolume &v : valves->control_volumes())
-        pressures.push_back(fluid.mean_pressure_in(v));
-    return pressures;
-  }
-
-  void FlowDriver::move_valves(double t)
-  {
-    if (!valves)
-      return;
-    // The valves follow the fluid domain (reference paper appendix D).
-    std::function<std::vector<Point3>(const std::vector<Point3> &)> follow;
-    if (fluid.moving_mesh())
-      follow = [this](const std::vector<Point3> &X) { return fluid.mesh_displacement_at(X); };
-    const bool moved = valves->advance(t, control_volume_pressures(), follow);
-    for (const std::string &line : valves->take_events())
-      context.logger.info(line);
-    if (moved)
-      fluid.update_valve_band(valves->valves(), p.valves.valve_velocity ? valves->opening_rates() : std::vector<double>());
   }
 
   unsigned int FlowDriver::solve_step(long step, double t)
@@ -282,7 +226,7 @@ namespace heart::mechanics
       row.push_back(womersley->flow_rate(t));
     if (valves)
     {
-      for (const double pressure : control_volume_pressures())
+      for (const double pressure : valves->pressures_in(fluid))
         row.push_back(pressure);
       for (const double c : valves->openings())
         row.push_back(c);

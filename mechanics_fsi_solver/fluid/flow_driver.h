@@ -34,16 +34,6 @@ namespace heart::mechanics
     void run(Summary &summary, CirculationFlowLink *circulation = nullptr);
 
   private:
-    /// The case's valves and control volumes; a valve that crosses no blood or a control volume
-    /// that holds none is an InputError.
-    void open_valves();
-    /// The valves' step (reference paper sec. 3.1, "valves position"): the control volumes'
-    /// pressures of u^n open or close them, their surfaces move, the resistive term follows.
-    void move_valves(double t);
-    /// Q^{n+1} of u^n - u_ALE^{n+1} out, p^{n+1} of the circulation's step in (paper sec. 3.1).
-    void exchange_with_circulation(long step, CirculationFlowLink &circulation);
-    /// The control volumes' mean pressures.
-    std::vector<double> control_volume_pressures() const;
     /// One time step's solution; returns the Newton iterations and counts both kinds.
     unsigned int solve_step(long step, double t);
     /// fluid.csv, new or continued from `restart`.

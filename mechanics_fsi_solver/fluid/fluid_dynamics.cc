@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -414,12 +415,79 @@ namespace heart::mechanics
 
   std::vector<Point3> FluidDynamics::mesh_displacement_at(const std::vector<Point3> &X) const
   {
-    std::vector<Point3> d(X.size(), Point3{0, 0, 0});
+    std::vector<Point3> d(X.size(), Point3{{0, 0, 0}});
     if (!p.mesh_motion.empty())
+    {
       for (std::size_t i = 0; i < X.size(); ++i)
         for (unsigned int c = 0; c < 3; ++c)
           d[i][c] = motion.value(dealii::Point<3>(X[i][0], X[i][1], X[i][2]), c);
+      return d;
+    }
+    auto located = held.find(X);
+    if (located == held.end())
+      located = held.emplace(X, locate_in_cells(X)).first;
+    std::vector<double> sum(3 * X.size(), 0.0);
+    for (std::size_t i = 0; i < X.size(); ++i)
+      if (const HeldPoint &h = located->second[i]; h.cell >= 0)
+        for (unsigned int v = 0; v < 4; ++v)
+          for (unsigned int c = 0; c < 3; ++c)
+            sum[3 * i + c] += h.lambda[v] * displacement[4 * std::size_t(h.cell) + v][c] / h.share;
+    dealii::Utilities::MPI::sum(sum, space.comm(), sum);
+    for (std::size_t i = 0; i < X.size(); ++i)
+      for (unsigned int c = 0; c < 3; ++c)
+        d[i][c] = sum[3 * i + c];
     return d;
+  }
+
+  std::vector<FluidDynamics::HeldPoint> FluidDynamics::locate_in_cells(const std::vector<Point3> &X) const
+  {
+    // Each point goes to the cell whose smallest barycentric coordinate is largest: the cell
+    // that holds it, or for a point just outside the discrete wall (a valve's rim), the nearest
+    // one, from which d_ALE is extrapolated linearly.
+    std::vector<HeldPoint> found(X.size());
+    std::vector<double>    inside(X.size(), -std::numeric_limits<double>::max());
+    for (unsigned int k = 0; k < cells.size(); ++k)
+    {
+      const auto &x = reference[k];
+      dealii::Tensor<2, 3> J;
+      for (unsigned int a = 0; a < 3; ++a)
+        for (unsigned int c = 0; c < 3; ++c)
+          J[c][a] = x[a + 1][c] - x[0][c];
+      const dealii::Tensor<2, 3> Jinv = dealii::invert(J);
+      for (std::size_t i = 0; i < X.size(); ++i)
+      {
+        dealii::Tensor<1, 3> r;
+        for (unsigned int c = 0; c < 3; ++c)
+          r[c] = X[i][c] - x[0][c];
+        const dealii::Tensor<1, 3> l = Jinv * r;
+        const std::array<double, 4> lambda = {{1 - l[0] - l[1] - l[2], l[0], l[1], l[2]}};
+        const double smallest = *std::min_element(lambda.begin(), lambda.end());
+        if (smallest > inside[i])
+        {
+          inside[i]       = smallest;
+          found[i].cell   = int(k);
+          found[i].lambda = lambda;
+        }
+      }
+    }
+    // The best cell over all ranks; ranks that tie (a point on their shared face) share it.
+    std::vector<double> best(inside);
+    dealii::Utilities::MPI::max(best, space.comm(), best);
+    std::vector<double> holders(X.size(), 0.0);
+    for (std::size_t i = 0; i < X.size(); ++i)
+      if (found[i].cell >= 0 && inside[i] >= best[i] - 1e-12)
+        holders[i] = 1;
+      else
+        found[i].cell = -1;
+    dealii::Utilities::MPI::sum(holders, space.comm(), holders);
+    for (std::size_t i = 0; i < X.size(); ++i)
+    {
+      if (best[i] < -0.5)
+        throw RunError("fluid: the point " + position_text(dealii::Point<3>(X[i][0], X[i][1], X[i][2])) +
+                       " that follows the mesh motion lies outside the fluid domain");
+      found[i].share = holders[i];
+    }
+    return found;
   }
 
   double FluidDynamics::mean_pressure_in(const CaseControlVolume &volume) const
@@ -480,6 +548,7 @@ namespace heart::mechanics
       mesh_velocity[i] = (d[i] - displacement[i]) / p.element.dt;
       displacement[i]  = d[i];
     }
+    lifted = lifted || p.mesh_motion.empty();
   }
 
   double FluidDynamics::flow_rate(unsigned int id) const

@@ -81,9 +81,11 @@ namespace heart::mechanics
     /// mesh has moved. Returns the number of cells in the band on all ranks.
     /// With opening rates (one per valve; empty: none), the valves' velocity u_Γ too.
     unsigned long update_valve_band(const std::vector<RiisValve> &valves, const std::vector<double> &rates = {});
-    /// d_ALE(X, t) of the prescribed mesh motion at points X of the reference domain.
+    /// d_ALE at points X of the reference domain: the prescribed Mesh motion's, or ale_solver's
+    /// interpolated from the cell that holds each point (collective; the cells that hold a point
+    /// set are located once and kept).
     std::vector<Point3> mesh_displacement_at(const std::vector<Point3> &X) const;
-    bool                moving_mesh() const { return !p.mesh_motion.empty(); }
+    bool                moving_mesh() const { return !p.mesh_motion.empty() || lifted; }
     /// The mean pressure in a control volume (its quadrature points in the current
     /// configuration) [Pa]; a sphere that holds none of them is a RunError naming it.
     double mean_pressure_in(const CaseControlVolume &volume) const;
@@ -186,5 +188,17 @@ namespace heart::mechanics
       std::array<double, 3>  forcing;         ///< mean σ u_Γ
     };
     std::vector<BandCell> band; ///< sorted by cell
+    bool                  lifted = false; ///< the mesh moves by ale_solver's d_ALE
+    /// A point of the reference domain in an owned cell: the cell, its barycentric coordinates,
+    /// and how many ranks share it (a point on a face between ranks' cells).
+    struct HeldPoint
+    {
+      int                   cell = -1; ///< none on this rank
+      std::array<double, 4> lambda{};
+      double                share = 1;
+    };
+    /// The located point sets of mesh_displacement_at, by their points.
+    mutable std::map<std::vector<Point3>, std::vector<HeldPoint>> held;
+    std::vector<HeldPoint> locate_in_cells(const std::vector<Point3> &X) const;
   };
 } // namespace heart::mechanics

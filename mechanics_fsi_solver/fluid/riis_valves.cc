@@ -17,6 +17,7 @@ namespace heart::mechanics
     : root(dealii::Utilities::MPI::this_mpi_process(comm) == 0)
     , volumes(read_control_volumes(case_folder))
     , band_tolerance(p.band_tolerance)
+    , valve_velocity(p.valve_velocity)
   {
     const std::vector<CaseValve> available = read_case_valves(case_folder);
     auto                         volume    = [&](const std::string &name, const std::string &valve) {
@@ -54,6 +55,49 @@ namespace heart::mechanics
       log.open(log_file);
       log << "t [s],valve,event,pressure_jump [Pa]\n";
     }
+  }
+
+  unsigned long RiisValves::check_in(FluidDynamics &fluid, const std::string &scene_file) const
+  {
+    for (const RiisValve &valve : surfaces)
+      if (fluid.update_valve_band({valve}) == 0)
+        throw InputError(scene_file, "Mechanics/Fluid/Valves/Valves", valve.name(),
+                         "the valve surface does not cross the fluid domain (no cell within its half-thickness)");
+    for (const CaseControlVolume &v : volumes)
+      try
+      {
+        fluid.mean_pressure_in(v);
+      }
+      catch (const RunError &)
+      {
+        throw InputError(scene_file, "Mechanics/Fluid/Valves/Control volumes", v.name,
+                         "the control volume holds no blood (control_volumes.csv of the case folder)");
+      }
+    return fluid.update_valve_band(surfaces);
+  }
+
+  std::vector<double> RiisValves::pressures_in(const FluidDynamics &fluid) const
+  {
+    std::vector<double> pressures;
+    for (const CaseControlVolume &v : volumes)
+      pressures.push_back(fluid.mean_pressure_in(v));
+    return pressures;
+  }
+
+  void RiisValves::place_in(FluidDynamics &fluid) const
+  {
+    fluid.update_valve_band(surfaces, valve_velocity ? rates : std::vector<double>());
+  }
+
+  std::vector<std::string> RiisValves::step(double t, FluidDynamics &fluid)
+  {
+    // The valves follow the fluid domain (reference paper appendix D).
+    std::function<std::vector<Point3>(const std::vector<Point3> &)> follow;
+    if (fluid.moving_mesh())
+      follow = [&fluid](const std::vector<Point3> &X) { return fluid.mesh_displacement_at(X); };
+    if (advance(t, pressures_in(fluid), follow))
+      place_in(fluid);
+    return take_events();
   }
 
   bool RiisValves::advance(double t, const std::vector<double> &pressures,

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "case_valves.h"
+#include "fluid_dynamics.h"
 #include "field_series.h"
 #include "riis_valve.h"
 #include "valve_kinematics.h"
@@ -32,6 +33,20 @@ namespace heart::mechanics
     RiisValves(MPI_Comm comm, const ValveParameters &parameters, const std::string &case_folder,
                const std::string &scene_file, const std::string &output_dir);
 
+    /// Bad input before the run: a valve that crosses no cell of `fluid`, or a control volume
+    /// that holds none of its blood, is an InputError naming the key. Then the resistive term
+    /// of the valves as they stand goes into `fluid`; returns its band's cell count.
+    unsigned long check_in(FluidDynamics &fluid, const std::string &scene_file) const;
+    /// The step "valves position" of the reference paper's sec. 3.1: the control-volume
+    /// pressures of the fluid's u^n open or close the valves, their surfaces follow the fluid's
+    /// mesh, and the fluid's resistive term is rebuilt if a surface moved. Returns the log lines
+    /// of the step's events.
+    std::vector<std::string> step(double t, FluidDynamics &fluid);
+    /// The fluid's resistive term for the valves as they stand (after a restore).
+    void place_in(FluidDynamics &fluid) const;
+    /// The control volumes' mean pressures in `fluid`, in the order of control_volumes() [Pa].
+    std::vector<double> pressures_in(const FluidDynamics &fluid) const;
+
     const std::vector<CaseControlVolume> &control_volumes() const { return volumes; }
     const std::vector<RiisValve>         &valves() const { return surfaces; }
 
@@ -57,6 +72,7 @@ namespace heart::mechanics
     bool                                 root;
     std::vector<CaseControlVolume>       volumes;
     double                               band_tolerance; ///< of ε (ValveParameters)
+    bool                                 valve_velocity; ///< u_Γ in the resistive term
     std::vector<RiisValve>               surfaces;
     std::vector<ValveKinematics>         kinematics;
     std::vector<std::pair<unsigned, unsigned>> upstream_downstream; ///< control-volume indices

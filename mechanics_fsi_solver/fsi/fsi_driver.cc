@@ -37,6 +37,7 @@ namespace heart::mechanics
                        const TetMesh &fluid_mesh, SolidMechanics &solid, const SolidParameters &solid_parameters)
     : context(context)
     , p(parameters)
+    , circulation_sections(fluid_parameters.circulation_sections)
     , solid_p(solid_parameters)
     , mesh(context.comm, fluid_mesh)
     , space(mesh, 1, 4)
@@ -57,6 +58,13 @@ namespace heart::mechanics
       axis.emplace_back(0, 0, z);
       wall.emplace_back(p.tube_radius, 0, z);
     }
+    if (!fluid_parameters.valves.names.empty())
+    {
+      valves = std::make_unique<RiisValves>(context.comm, fluid_parameters.valves, context.scene.case_folder,
+                                            context.scene.file, context.output_dir);
+      context.logger.info("valves: " + std::to_string(valves->check_in(fluid, context.scene.file)) +
+                          " fluid cells in their band");
+    }
     fluid.track(axis);
     solid.track(wall);
     radial.resize(p.stations.size());
@@ -65,14 +73,14 @@ namespace heart::mechanics
                         std::to_string(sigma.owned().size()) + " system rows");
   }
 
-  void FsiDriver::run(Summary &summary, AleLink &ale)
+  void FsiDriver::run(Summary &summary, const Partners &partners)
   {
     const double dt      = context.scene.time_step;
     const long   n_steps = context.scene.n_steps();
     solid.start_time_stepping(dt);
     initial_volume = fluid.divergence_and_volume().second; // the reference domain's
     const long first = context.restart_step ? read_checkpoint() + 1 : 1;
-    ale.send_wall(first - 1, system.wall_at_fluid()); // d^n
+    send_wall(first - 1, partners); // d^n
     if (!context.restart_step)
     {
       open_time_series(nullptr);
@@ -84,14 +92,13 @@ namespace heart::mechanics
       const auto   start = std::chrono::steady_clock::now();
       const double t     = step * dt;
       coupling::set_current_step(step);
-      fluid.set_mesh_displacement(ale.receive_lifting(step)); // d_ALE^{n+1}, u_ALE^{n+1}
-      fluid.begin_step(t);                                     // u^n, section pressures of t^{n+1}
+      receive_step_data(step, t, partners); // d_ALE^{n+1}, valves, p^{n+1}, T_act^{n+1}
       system.impose_kinematic_condition();
       const auto [newton_here, gmres] = solve_step(step); // u^{n+1}, p^{n+1}, d^{n+1}
       fluid.accept_step();
       solid.accept_step();
       if (step < n_steps)
-        ale.send_wall(step, system.wall_at_fluid()); // d^{n+1} on Σ
+        send_wall(step, partners); // d^{n+1}
       write_row(t, newton_here, unsigned(gmres), std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
       if (step % context.scene.output_every == 0)
         write_fields(t, unsigned(step / context.scene.output_every));
@@ -101,6 +108,27 @@ namespace heart::mechanics
     }
     summarise(summary, n_steps);
     progress->finish("done");
+  }
+
+  void FsiDriver::receive_step_data(long step, double t, const Partners &partners)
+  {
+    fluid.set_mesh_displacement(partners.ale.receive_lifting(step)); // d_ALE^{n+1}, u_ALE^{n+1}
+    fluid.begin_step(t); // u^n, the prescribed section pressures of t^{n+1}
+    if (valves)
+      for (const std::string &line : valves->step(t, fluid)) // by the control-volume pressures of u^n
+        context.logger.info(line);
+    Timers::Scope scope(context.timers.section("coupling exchange"));
+    if (partners.circulation)
+      partners.circulation->exchange(step, fluid, circulation_sections); // Q^{n+1} out, p^{n+1} in
+    if (partners.ep)
+      partners.ep->receive_tension(step, solid); // T_act^{n+1}
+  }
+
+  void FsiDriver::send_wall(long step, const Partners &partners)
+  {
+    partners.ale.send_wall(step, system.wall_at_fluid());
+    if (partners.ep)
+      partners.ep->send_displacement(step);
   }
 
   std::pair<unsigned int, unsigned int> FsiDriver::solve_step(long step)
@@ -127,6 +155,8 @@ namespace heart::mechanics
                          step * context.scene.time_step);
     fluid.save(out);
     solid.save(out);
+    if (valves)
+      valves->save(out);
     flow_series.save(out);
     wall_series.save(out);
     save_csv_size(out, "fsi.csv", csv.get());
@@ -148,6 +178,11 @@ namespace heart::mechanics
     const double t = in.step() * context.scene.time_step;
     fluid.restore(in, t);
     solid.restore(in);
+    if (valves)
+    {
+      valves->restore(in);
+      valves->place_in(fluid);
+    }
     flow_series.restore(in);
     wall_series.restore(in);
     open_time_series(&in);
@@ -181,9 +216,17 @@ namespace heart::mechanics
       columns.push_back({"dr_" + z, "m"});
     for (const std::string &z : at)
       columns.push_back({"p_" + z, "Pa"});
-    columns.insert(columns.end(), {{"Q_in", "m^3/s"},
-                                   {"Q_out", "m^3/s"},
-                                   {"fluid_volume_change", "m^3"},
+    columns.insert(columns.end(), {{"Q_in", "m^3/s"}, {"Q_out", "m^3/s"}});
+    if (!circulation_sections.empty())
+      columns.insert(columns.end(), {{"p_in", "Pa"}, {"p_out", "Pa"}});
+    if (valves)
+    {
+      for (const CaseControlVolume &v : valves->control_volumes())
+        columns.push_back({"p_" + v.name, "Pa"});
+      for (const RiisValve &v : valves->valves())
+        columns.push_back({"c_" + v.name(), ""});
+    }
+    columns.insert(columns.end(), {{"fluid_volume_change", "m^3"},
                                    {"inflow_volume_to_last_step", "m^3"},
                                    {"newton_iterations", ""},
                                    {"gmres_iterations", ""},
@@ -197,6 +240,15 @@ namespace heart::mechanics
     const std::vector<Point<3>> moved    = solid.deformed();
     const std::vector<double>   pressure = fluid.pressure_at_points();
     const double q_in = -fluid.flow_rate(tags::fluid_pv), q_out = fluid.flow_rate(tags::fluid_ao);
+    std::vector<double> boundaries;
+    if (!circulation_sections.empty())
+      boundaries = {fluid.mean_pressure(tags::fluid_pv), fluid.mean_pressure(tags::fluid_ao)};
+    if (valves)
+    {
+      const std::vector<double> volumes = valves->pressures_in(fluid);
+      boundaries.insert(boundaries.end(), volumes.begin(), volumes.end());
+      boundaries.insert(boundaries.end(), valves->openings().begin(), valves->openings().end());
+    }
     // The mesh of this step holds the wall of the last one (d_ALE^{n+1} lifts d^n): its volume
     // change is the net inflow up to the last step.
     const double change = fluid.divergence_and_volume().second - initial_volume;
@@ -213,7 +265,9 @@ namespace heart::mechanics
     for (const auto &r : radial)
       row.push_back(r.back());
     row.insert(row.end(), pressure.begin(), pressure.end());
-    row.insert(row.end(), {q_in, q_out, change, lagged, double(newton_iterations), double(gmres), seconds});
+    row.insert(row.end(), {q_in, q_out});
+    row.insert(row.end(), boundaries.begin(), boundaries.end());
+    row.insert(row.end(), {change, lagged, double(newton_iterations), double(gmres), seconds});
     csv->write_row(row);
     csv->flush();
   }
@@ -222,6 +276,8 @@ namespace heart::mechanics
   {
     Timers::Scope scope(context.timers.section("output"));
     flow_series.add(t, fluid.write(flow_series.directory(), "flow", index, t));
+    if (valves)
+      valves->write(t, index);
     wall_series.add(t, solid.write(wall_series.directory(), "wall", index, t));
   }
 
@@ -236,6 +292,8 @@ namespace heart::mechanics
     summary.add("solid_vertices", double(solid.n_vertices()));
     summary.add("largest_fluid_volume_change_m3", largest_change);
     summary.add("volume_balance_relative", largest_change > 0 ? largest_imbalance / largest_change : 0.0);
+    if (valves)
+      summary.add("valve_events", double(valves->n_events()));
     summarise_wave(summary);
     if (p.wall_thickness > 0)
       summarise_moens_korteweg(summary);

@@ -2,6 +2,8 @@
 
 #include "checkpoint.h"
 #include "ale_link.h"
+#include "circulation_flow_link.h"
+#include "ep_link.h"
 #include "cell_matrix.h"
 #include "csv_writer.h"
 #include "field_series.h"
@@ -12,6 +14,7 @@
 #include "fsi_system.h"
 #include "newton_solver.h"
 #include "program.h"
+#include "riis_valves.h"
 #include "simplex_space.h"
 #include "solid_mechanics.h"
 #include "summary.h"
@@ -22,20 +25,32 @@
 namespace heart::mechanics
 {
   /// mechanics_fsi_solver with both blocks in one monolithic system (reference paper sec. 3.2):
-  /// it owns the fluid block, the system, Newton and the time loop; the solid block is the
-  /// program's. The step is the FSI part of the paper's step list: receive d_ALE^{n+1} (lifted
-  /// by ale_solver from d^n), move the fluid mesh, take the section pressures of t^{n+1}, solve
-  /// fluid and solid together, send d^{n+1} on Σ.
+  /// it owns the fluid block, the valves, the system, Newton and the time loop; the solid block
+  /// is the program's. The step is the FSI part of the paper's step list (its sec. 3.1):
+  /// receive d_ALE^{n+1} (lifted by ale_solver from d^n) and move the fluid mesh; move the
+  /// valves; send Q^{n+1} to circulation_solver and take its p^{n+1} as the section pressures;
+  /// take T_act^{n+1} from ep_solver; solve fluid and solid together; send d^{n+1}.
   class FsiDriver
   {
   public:
     FsiDriver(RunContext &context, const FluidParameters &fluid_parameters, const FsiParameters &parameters,
               const TetMesh &fluid_mesh, SolidMechanics &solid, const SolidParameters &solid_parameters);
-    /// The time loop, the fluid mesh moved by ale_solver through `ale`.
-    void run(Summary &summary, AleLink &ale);
+    /// The partners of the time loop besides ale_solver, which moves the fluid mesh: any of
+    /// circulation_solver (the section pressures) and ep_solver (the active tension).
+    struct Partners
+    {
+      AleLink             &ale;
+      CirculationFlowLink *circulation = nullptr;
+      EpLink              *ep          = nullptr;
+    };
+    void run(Summary &summary, const Partners &partners);
     FluidDynamics &fluid_block() { return fluid; }
 
   private:
+    /// The step's data from the partners: d_ALE^{n+1}, the valves, p^{n+1}, T_act^{n+1}.
+    void receive_step_data(long step, double t, const Partners &partners);
+    /// d^{n+1} to ale_solver and ep_solver.
+    void send_wall(long step, const Partners &partners);
     /// One time step's Newton; a step that does not converge is an error naming it. Returns
     /// the Newton iterations and their GMRES ones, and counts both.
     std::pair<unsigned int, unsigned int> solve_step(long step);
@@ -57,6 +72,7 @@ namespace heart::mechanics
 
     RunContext                        &context;
     FsiParameters                      p;
+    std::map<unsigned int, bool>       circulation_sections; ///< id: is a vein inlet
     SolidParameters                    solid_p;
     DistributedMesh                    mesh;
     SimplexSpace                       space;
@@ -67,6 +83,7 @@ namespace heart::mechanics
     CellMatrix                         jacobian;
     FsiLinearSolver                    linear;
     NewtonSolver                       newton;
+    std::unique_ptr<RiisValves>        valves; ///< none without Valves
     std::unique_ptr<CsvWriter>         csv;
     FieldSeries                        flow_series, wall_series;
     std::vector<double>                times;
