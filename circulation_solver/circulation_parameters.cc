@@ -103,14 +103,14 @@ namespace heart::circulation
 
     void add_compartment(std::vector<Entry> &list, const std::string &name,
                          CompartmentParameters CirculationParameters::*c, StateIndex pressure,
-                         StateIndex flow)
+                         StateIndex flow, Check inductance = Check::positive)
     {
       using P = CirculationParameters;
       list.push_back({name, "R", "mmHg s/mL", "resistance", Check::positive,
                       [c](P &p) -> double & { return (p.*c).R; }});
       list.push_back({name, "C", "mL/mmHg", "compliance", Check::positive,
                       [c](P &p) -> double & { return (p.*c).C; }});
-      list.push_back({name, "L", "mmHg s^2/mL", "inductance", Check::positive,
+      list.push_back({name, "L", "mmHg s^2/mL", "inductance", inductance,
                       [c](P &p) -> double & { return (p.*c).L; }});
       list.push_back({name, "Initial pressure", "mmHg", "pressure at t = 0", Check::any,
                       [pressure](P &p) -> double & { return p.initial[pressure]; }});
@@ -130,7 +130,9 @@ namespace heart::circulation
         add_compartment(l, "Systemic arteries", &P::AR_SYS, p_AR_SYS, Q_AR_SYS);
         add_compartment(l, "Systemic veins", &P::VEN_SYS, p_VEN_SYS, Q_VEN_SYS);
         add_compartment(l, "Pulmonary arteries", &P::AR_PUL, p_AR_PUL, Q_AR_PUL);
-        add_compartment(l, "Pulmonary veins", &P::VEN_PUL, p_VEN_PUL, Q_VEN_PUL);
+        // Coupled to a 3D left heart, the pulmonary veins' L only enters p_in (as L dQ/dt), and
+        // may be 0 (docs/left_heart.md); the 0D left heart divides by it (circulation_solver).
+        add_compartment(l, "Pulmonary veins", &P::VEN_PUL, p_VEN_PUL, Q_VEN_PUL, Check::non_negative);
         l.push_back({"Systemic arteries", "R_upstream", "mmHg s/mL",
                      "resistance between the aortic valve and the systemic arteries",
                      Check::non_negative, [](P &p) -> double & { return p.R_upstream_SYS; }});

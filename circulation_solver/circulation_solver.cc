@@ -78,6 +78,9 @@ namespace heart::circulation
       if (left_heart != "elastance" && !scene.names_participant("mechanics"))
         throw InputError(scene.file, "Circulation/Left heart", left_heart,
                          "needs the participant 'mechanics' in Scene/Participants");
+      if (left_heart != "fluid" && !(parameters.VEN_PUL.L > 0))
+        throw InputError(scene.file, "Circulation/Pulmonary veins/L", std::to_string(parameters.VEN_PUL.L),
+                         "inductance must be positive unless Left heart = fluid (its flow is then the 3D model's)");
       if (left_heart == "cavity" && !scene.implicit("circulation", "mechanics"))
         throw InputError(scene.file, "Coupling/Implicit pairs", "",
                          "Left heart = cavity needs the pair circulation:mechanics");

@@ -512,7 +512,8 @@ namespace heart::ep
         // A node lies within half a cell diagonal of any point of the slab.
         if (best.distance > std::sqrt(3.0) * mesh_size)
           throw InputError(scene_path, "Electrophysiology/Probes", probe_texts[k],
-                           "the probe '" + probe_names[k] + "' lies outside the slab");
+                           "the probe '" + probe_names[k] + "' lies outside the " + (from_case ? "case's LV" : "slab") +
+                             " (no node within sqrt(3) x Electrophysiology/Mesh size of it)");
       }
     return local;
   }

@@ -5,7 +5,8 @@ flow rates and pressures, drag and lift, velocity errors, Newton iterations), wh
 fluid.csv, with the valves' opening coefficients and their events (valve_events.csv) when it has
 valves; the pressure wave of a monolithic FSI run, when it wrote fsi.csv (the wall's radial
 displacement at the stations over time, its space-time map, the axis pressure at a few times,
-the arrival times against the measured and Moens-Korteweg speeds). Usage: plots.py OUTPUT_DIR"""
+the arrival times against the measured and Moens-Korteweg speeds); the left heart's PV loops and
+traces, when fsi.csv has its chambers' volumes. Usage: plots.py OUTPUT_DIR"""
 
 import csv
 import json
@@ -69,7 +70,10 @@ def fsi_wave(out):
         return
     t = [1e3 * r[0] for r in rows]
     wall = [(float(n[3:-2]), k) for k, n in enumerate(header) if n.startswith("dr_")]
-    axis = [(float(n[2:-2]), k) for k, n in enumerate(header) if n.startswith("p_")]
+    # The stations' columns name their z (p_10mm); p_in, p_LV are the sections and chambers.
+    axis = [(float(n[2:-2]), k) for k, n in enumerate(header) if n.startswith("p_") and n.endswith("mm")]
+    if not wall:
+        return
     summary = json.loads((Path(out) / "summary.json").read_text()) if (Path(out) / "summary.json").exists() else {}
     fig, axes = plt.subplots(2, 2, figsize=(11, 7))
     ax = axes[0][0]
@@ -112,9 +116,61 @@ def fsi_wave(out):
     fig.savefig(Path(out) / "fsi_wave.png", dpi=110)
 
 
+def fsi_heart(out):
+    """The left heart's PV loops (LV, LA: control-volume pressure against the chamber's 3D
+    volume) and its traces of pressures, volumes, section flows and valve openings, with the
+    valve events marked."""
+    path = Path(out) / "fsi.csv"
+    if not path.exists():
+        return
+    reader = csv.reader(path.open())
+    header = [name.split(" [")[0] for name in next(reader)]
+    rows = [[float(x) for x in row] for row in reader]
+    if not rows or "V_LV" not in header:
+        return
+    column = {name: k for k, name in enumerate(header)}
+    series = {name: [r[k] for r in rows] for name, k in column.items()}
+    mmHg, mL = 1 / 133.322, 1e6
+    events = []
+    if (Path(out) / "valve_events.csv").exists():
+        events = list(csv.DictReader((Path(out) / "valve_events.csv").open()))
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
+    for ax, chamber in zip(axes, ("LV", "LA")):
+        if f"p_{chamber}" in series:
+            ax.plot([mL * v for v in series[f"V_{chamber}"]], [mmHg * p for p in series[f"p_{chamber}"]])
+        ax.set_xlabel(f"V_{chamber} (3D) [mL]")
+        ax.set_ylabel(f"p_{chamber} (control volume) [mmHg]")
+        ax.set_title(f"{chamber} pressure-volume loop")
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(Path(out) / "pv_loops.png", dpi=110)
+    plt.close(fig)
+    t = series["t"]
+    panels = [("pressure [mmHg]", [n for n in ("p_LA", "p_LV", "p_AA", "p_in", "p_out") if n in series], mmHg),
+              ("3D volume [mL]", ["V_LA", "V_LV", "V_AA"], mL),
+              ("section flow [mL/s]", ["Q_in", "Q_out"], mL),
+              ("valve opening", [n for n in series if n.startswith("c_")], 1)]
+    fig, axes = plt.subplots(len(panels), 1, figsize=(8, 9), sharex=True)
+    for ax, (label, names, scale) in zip(axes, panels):
+        for name in names:
+            ax.plot(t, [scale * v for v in series[name]], label=name)
+        for e in events:
+            ax.axvline(float(e["t [s]"]), color="grey" if e["event"] == "opens" else "black", lw=0.6,
+                       ls="--" if e["event"] == "opens" else ":")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, ncol=5)
+    axes[-1].set_xlabel("t [s]")
+    axes[0].set_title("left heart: control volumes, chambers, sections, valves (-- opens, : closes)")
+    fig.tight_layout()
+    fig.savefig(Path(out) / "heart_traces.png", dpi=110)
+    plt.close(fig)
+
+
 def main(out):
     fluid_traces(out)
     fsi_wave(out)
+    fsi_heart(out)
     path = Path(out) / "midline.csv"
     if not path.exists():
         return

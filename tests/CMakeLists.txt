@@ -42,8 +42,9 @@ foreach(suite cli launcher bad_input)
   set_tests_properties(${suite} PROPERTIES
     ENVIRONMENT "HEART_BUILD_DIR=${CMAKE_BINARY_DIR};HEART_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 endforeach()
-# The fluid, ale_solver, the valves and the monolithic FSI through the launcher at CI size.
-foreach(suite fluid ale valves fsi faults restart stress)
+# The fluid, ale_solver, the valves, the monolithic FSI and the four-program left heart through the
+# launcher at CI size.
+foreach(suite fluid ale valves fsi left_heart faults restart stress)
   add_test(NAME ${suite}
            COMMAND ${SYSTEM_PYTHON} -m unittest -v test_${suite}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/scripts)

@@ -667,6 +667,20 @@ namespace heart::mechanics
     return {dealii::Utilities::MPI::sum(divergence, space.comm()), dealii::Utilities::MPI::sum(volume, space.comm())};
   }
 
+  std::vector<double> FluidDynamics::volumes_of(const std::vector<unsigned int> &materials) const
+  {
+    std::vector<double> volume(materials.size(), 0.0);
+    for (unsigned int k = 0; k < cells.size(); ++k)
+    {
+      const auto m = std::find(materials.begin(), materials.end(), cells[k]->material_id());
+      if (m != materials.end())
+        volume[m - materials.begin()] += VmsLesElement::volume(vertices(k));
+    }
+    std::vector<double> total(materials.size());
+    dealii::Utilities::MPI::sum(volume, space.comm(), total);
+    return total;
+  }
+
   std::string FluidDynamics::write(const std::string &dir, const std::string &name, unsigned int index, double t) const
   {
     Timers::Scope scope(timers.section("output"));

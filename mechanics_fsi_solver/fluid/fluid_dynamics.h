@@ -108,6 +108,9 @@ namespace heart::mechanics
     std::pair<double, double> velocity_error(dealii::Function<3> &exact) const;
     /// ∫ |∇·u| dx and the fluid volume (current configuration) [m^3].
     std::pair<double, double> divergence_and_volume() const;
+    /// The volume of the cells of each material in `materials` (current configuration) [m^3];
+    /// collective. The chambers' 3D volumes of the left heart (tags::fluid_lv, ...).
+    std::vector<double> volumes_of(const std::vector<unsigned int> &materials) const;
     /// u, p and d_ALE for ParaView; returns the .pvtu name.
     std::string write(const std::string &dir, const std::string &name, unsigned int index, double t) const;
 

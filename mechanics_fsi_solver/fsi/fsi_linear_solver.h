@@ -22,7 +22,8 @@ namespace heart::mechanics
   /// with the rigid-body modes. The blocks are combined as
   /// - lower triangular: fluid, then solid with the fluid's traction on Σ (the reference
   ///   paper's choice, after Bucelli et al. 2022);
-  /// - solid first: solid, then fluid with the wall's velocity (the other triangle);
+  /// - solid first: solid, then fluid with the wall's velocity (the other triangle; the
+  ///   default: the left heart with its valves closed needs a third of the iterations);
   /// - symmetric: block symmetric Gauss–Seidel (both triangles, two fluid applications);
   /// - diagonal: block Jacobi, no coupling (the baseline the others improve on).
   /// PETSC_OPTIONS with the prefix -fsi_ can still change every choice.

@@ -12,11 +12,13 @@ namespace heart::mechanics
   {
     using namespace dealii::Patterns;
     prm.enter_subsection("FSI");
-    prm.declare_entry("Block preconditioner", "lower triangular",
+    prm.declare_entry("Block preconditioner", "solid first",
                       Selection("lower triangular|solid first|symmetric|diagonal"),
                       "How GMRES's preconditioner combines the fluid and solid blocks (FsiLinearSolver): "
+                      "solid first (solid, then fluid with the wall's velocity; a third of the reference "
+                      "paper's GMRES iterations on the left heart with closed valves, docs/fsi.md), "
                       "lower triangular (fluid, then solid with the fluid's traction; the reference paper), "
-                      "solid first, symmetric (block symmetric Gauss-Seidel), diagonal (no coupling).");
+                      "symmetric (block symmetric Gauss-Seidel), diagonal (no coupling).");
     prm.declare_entry("Newton tolerance", "1e-8", Double(1e-14, 1), "On |R| relative to the step's first residual.");
     prm.declare_entry("Newton maximum iterations", "15", Integer(1, 200));
     prm.declare_entry("Linear tolerance", "1e-8", Double(1e-14, 1), "GMRES, relative.");

@@ -14,7 +14,7 @@ namespace heart::mechanics
   /// Mechanics/Fluid and the solid's in Mechanics.
   struct FsiParameters
   {
-    FsiLinearSolver::Coupling coupling = FsiLinearSolver::Coupling::lower_triangular;
+    FsiLinearSolver::Coupling coupling = FsiLinearSolver::Coupling::solid_first;
     unsigned int max_newton_iterations = 15;
     double       newton_tolerance      = 1e-8; ///< on |R| relative to the step's first residual
     double       linear_tolerance      = 1e-8; ///< GMRES, relative
