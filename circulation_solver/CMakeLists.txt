@@ -1,6 +1,5 @@
 # The 0D model, shared with the tests (and with the coupled participant later).
 add_library(circulation_model STATIC
-  beat_analysis.cc
   cavity_coupling.cc
   circulation_parameters.cc
   closed_loop_circulation.cc

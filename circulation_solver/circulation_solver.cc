@@ -107,7 +107,6 @@ namespace heart::circulation
     std::vector<double> read_checkpoint(State &c, const RunContext &context);
     void set_up_coupling(const RunContext &context);
     /// The paper's Table 2 as text: this beat's indicators, the normal ranges, the paper's values.
-    static void write_indicator_table(const std::string &file, const BeatIndicators &beat, std::size_t number);
     /// Reference paper, sec. 3.1, step 4, for this left heart: advances c from t to t + dt.
     void advance(long step, double t, double dt, State &c, Timers &timers);
     void finish_coupling(const RunContext &context);
@@ -379,7 +378,8 @@ namespace heart::circulation
                                a.p_AO, blood_volume});
         series->write_row(row);
       }
-    const auto finished = analysis->add_sample(t, c, a, blood_volume);
+    const auto finished =
+      analysis->add_sample({t, c[V_LV], c[V_RV], a.p_LV, a.p_AO, a.Q_AV, a.Q_MV > 0, a.Q_AV > 0, blood_volume});
     return finished && close_beat(*finished, context);
   }
 
@@ -444,74 +444,24 @@ namespace heart::circulation
         return;
       }
     const BeatIndicators &last = beats_done.back();
-    s.add("EDV_mL", last.EDV);
-    s.add("ESV_mL", last.ESV);
-    s.add("SV_mL", last.SV);
-    s.add("EF_percent", last.EF);
-    s.add("p_LV_max_mmHg", last.p_LV_max);
-    s.add("p_AO_min_mmHg", last.p_AO_min);
-    s.add("p_AO_mean_mmHg", last.p_AO_mean);
-    s.add("p_AO_max_mmHg", last.p_AO_max);
     s.add("RV_EDV_mL", last.RV_EDV);
     s.add("RV_ESV_mL", last.RV_ESV);
-    s.add("Q_AV_max_mL_per_s", last.Q_AV_max);
-    s.add("T_IVC_ms", last.T_IVC);
-    s.add("T_ej_ms", last.T_ej);
-    s.add("T_IVR_ms", last.T_IVR);
-    s.add("T_fil_ms", last.T_fil);
-    s.add("dV_IVC_percent_of_EDV", last.dV_IVC);
-    s.add("dV_IVR_percent_of_ESV", last.dV_IVR);
+    // With the 3D left heart its LV, aortic valve and aorta are mechanics_fsi_solver's: it
+    // writes their indicators.
     if (left_heart == "fluid")
-      s.add("blood_volume_0D_part_mL", last.blood_volume);
-    else
       {
-        s.add("blood_volume_mL", last.blood_volume);
-        s.add("blood_volume_drift_last_beat_relative", last.blood_volume_drift);
-        s.add("blood_volume_drift_run_relative", (blood_max - blood_min) / blood_max);
+        s.add("blood_volume_0D_part_mL", last.blood_volume);
+        s.merge_into(context.summary_file());
+        return;
       }
+    last.add_to(s);
+    s.add("blood_volume_mL", last.blood_volume);
+    s.add("blood_volume_drift_last_beat_relative", last.blood_volume_drift);
+    s.add("blood_volume_drift_run_relative", (blood_max - blood_min) / blood_max);
     s.merge_into(context.summary_file());
     write_indicator_table(context.output_dir + "/indicators.txt", last, beats_done.size());
   }
 
-  void CirculationSolver::write_indicator_table(const std::string &file, const BeatIndicators &b, std::size_t beat)
-  {
-    // Normal ranges and the reference paper's values: its Table 2 (docs/benchmarks.md section 7).
-    struct Row
-    {
-      const char *name, *unit;
-      double      value, low, high, paper;
-    };
-    const Row rows[] = {{"EDV", "mL", b.EDV, 126, 208, 139.1},
-                        {"ESV", "mL", b.ESV, 35, 80, 58.6},
-                        {"SV", "mL", b.SV, 81, 137, 80.4},
-                        {"EF", "%", b.EF, 49, 73, 57.8},
-                        {"p_LV max", "mmHg", b.p_LV_max, 119 - 13, 119 + 13, 126.0},
-                        {"Q_AV max", "mL/s", b.Q_AV_max, 427 - 129, 427 + 129, 510.0},
-                        {"T_IVC", "ms", b.T_IVC, 51, 90, 64.2},
-                        {"T_ej", "ms", b.T_ej, 230, 334, 261.0},
-                        {"T_IVR", "ms", b.T_IVR, 50, 140, 94.2},
-                        {"T_fil", "ms", b.T_fil, 280, 472, 379.0}};
-    std::ofstream out(file);
-    out << "Indicators of beat " << beat << " against the normal ranges and the reference paper (its Table 2)\n\n";
-    out << std::left << std::setw(10) << "indicator" << std::setw(8) << "unit" << std::right << std::setw(10)
-        << "this run" << std::setw(18) << "normal range" << std::setw(8) << "paper" << "\n";
-    for (const Row &r : rows)
-      {
-        std::ostringstream range;
-        range << r.low << "-" << r.high;
-        const bool  inside = r.value >= r.low && r.value <= r.high;
-        const char *note   = !std::isfinite(r.value) ? "   (3D: not here)" : (inside ? "" : "   outside");
-        out << std::left << std::setw(10) << r.name << std::setw(8) << r.unit << std::right << std::fixed
-            << std::setprecision(1) << std::setw(10) << r.value << std::setw(18) << range.str() << std::setw(8)
-            << r.paper << note << "\n";
-      }
-    out << std::left << std::setw(10) << "LFS" << std::setw(8) << "%" << std::right << std::setw(10) << "-"
-        << std::setw(18) << "13-21" << std::setw(8) << "17.8" << "   (needs the 3D wall)\n\n";
-    // Scientific: a 3D cavity holds its volume to about 1e-5 %, which fixed notation shows as 0.
-    out << std::scientific << std::setprecision(2) << "LV volume change with both valves closed: " << b.dV_IVC
-        << " % of EDV (contraction), " << b.dV_IVR << " % of ESV (relaxation); paper 0.5 % and 0.6 %\n"
-        << "blood volume drift over the beat: " << b.blood_volume_drift << " (relative)\n";
-  }
 } // namespace heart::circulation
 
 int main(int argc, char **argv)

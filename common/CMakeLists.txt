@@ -1,4 +1,5 @@
 add_library(heart_common STATIC
+  beat_analysis.cc
   checkpoint.cc
   csv_writer.cc
   fault_injection.cc

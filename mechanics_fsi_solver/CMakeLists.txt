@@ -31,6 +31,7 @@ add_library(fluid_dynamics STATIC
   fluid/fluid_dynamics.cc
   fluid/fluid_linear_solver.cc
   fluid/fluid_parameters.cc
+  fluid/left_heart_beats.cc
   fluid/riis_valves.cc
   fluid/valve_parameters.cc
   fluid/womersley_flow.cc

@@ -143,7 +143,7 @@ def fsi_heart(out):
         ax.set_title(f"{chamber} pressure-volume loop")
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(Path(out) / "pv_loops.png", dpi=110)
+    fig.savefig(Path(out) / "heart_pv_loops.png", dpi=110)
     plt.close(fig)
     t = series["t"]
     panels = [("pressure [mmHg]", [n for n in ("p_LA", "p_LV", "p_AA", "p_in", "p_out") if n in series], mmHg),

@@ -8,7 +8,7 @@ function(heart_gtest name label)
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-heart_gtest(common_tests unit common/test_scene.cc common/test_outputs.cc)
+heart_gtest(common_tests unit common/test_scene.cc common/test_outputs.cc common/test_beat_analysis.cc)
 target_link_libraries(common_tests heart_common)
 
 # Checkpoints on one rank, and a field written by two ranks and read by one.
@@ -21,7 +21,6 @@ set_tests_properties(checkpoint_two_ranks PROPERTIES LABELS unit
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 
 heart_gtest(circulation_tests unit
-  circulation/test_beat_analysis.cc
   circulation/test_chamber_and_valve.cc
   circulation/test_closed_loop_circulation.cc
   circulation/test_circulation_parameters.cc)

@@ -64,6 +64,7 @@ namespace heart::mechanics
                                             context.scene.file, context.output_dir);
       context.logger.info("valves: " + std::to_string(valves->check_in(fluid, context.scene.file)) +
                           " fluid cells in their band");
+      beats = LeftHeartBeats::make(context, *valves);
     }
     fluid.track(axis);
     solid.track(wall);
@@ -157,6 +158,8 @@ namespace heart::mechanics
     solid.save(out);
     if (valves)
       valves->save(out);
+    if (beats)
+      beats->save(out);
     flow_series.save(out);
     wall_series.save(out);
     save_csv_size(out, "fsi.csv", csv.get());
@@ -183,6 +186,8 @@ namespace heart::mechanics
       valves->restore(in);
       valves->place_in(fluid);
     }
+    if (beats)
+      beats->restore(in);
     flow_series.restore(in);
     wall_series.restore(in);
     open_time_series(&in);
@@ -201,6 +206,8 @@ namespace heart::mechanics
 
   void FsiDriver::open_time_series(const CheckpointReader *restart)
   {
+    if (beats)
+      beats->open(restart);
     if (!context.logger.is_root())
       return;
     std::vector<CsvWriter::Column> columns = {{"t", "s"}};
@@ -252,6 +259,8 @@ namespace heart::mechanics
       boundaries.insert(boundaries.end(), valves->openings().begin(), valves->openings().end());
       const std::vector<double> chambers = fluid.volumes_of({tags::fluid_la, tags::fluid_lv, tags::fluid_aa});
       boundaries.insert(boundaries.end(), chambers.begin(), chambers.end());
+      if (beats)
+        beats->add(t, volumes, valves->openings(), chambers[1], q_out);
     }
     // The mesh of this step holds the wall of the last one (d_ALE^{n+1} lifts d^n): its volume
     // change is the net inflow up to the last step.
@@ -298,6 +307,8 @@ namespace heart::mechanics
     summary.add("volume_balance_relative", largest_change > 0 ? largest_imbalance / largest_change : 0.0);
     if (valves)
       summary.add("valve_events", double(valves->n_events()));
+    if (beats)
+      beats->summarise(summary);
     summarise_wave(summary);
     if (p.wall_thickness > 0)
       summarise_moens_korteweg(summary);

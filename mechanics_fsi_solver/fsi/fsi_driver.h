@@ -12,6 +12,7 @@
 #include "fsi_linear_solver.h"
 #include "fsi_parameters.h"
 #include "fsi_system.h"
+#include "left_heart_beats.h"
 #include "newton_solver.h"
 #include "program.h"
 #include "riis_valves.h"
@@ -84,6 +85,7 @@ namespace heart::mechanics
     FsiLinearSolver                    linear;
     NewtonSolver                       newton;
     std::unique_ptr<RiisValves>        valves; ///< none without Valves
+    std::unique_ptr<LeftHeartBeats>    beats;  ///< with the left heart's valves
     std::unique_ptr<CsvWriter>         csv;
     FieldSeries                        flow_series, wall_series;
     std::vector<double>                times;

@@ -56,7 +56,7 @@ class LeftHeart(unittest.TestCase):
             self.assertAlmostEqual(float(circulation[-1]["t [s]"]), 0.002)
             self.assertGreater(gained, 0.1)
             self.assertLess(abs(lost - gained), lag, (lost, gained, lag))
-            for name in ("flow.pvd", "wall.pvd", "valve_MV.pvd", "valve_AV.pvd", "d_ale.pvd", "pv_loops.png",
+            for name in ("flow.pvd", "wall.pvd", "valve_MV.pvd", "valve_AV.pvd", "d_ale.pvd", "heart_pv_loops.png",
                          "heart_traces.png"):
                 self.assertTrue((out / name).is_file(), name)
             # Each program alone on its recorded inputs gives what it sent in the coupled run.

@@ -1,13 +1,27 @@
 #pragma once
 
-#include "closed_loop_circulation.h"
+#include "summary.h"
 
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
 
-namespace heart::circulation
+namespace heart
 {
+  /// One sample of a heartbeat: the 0D model's state (circulation_solver) or the 3D left
+  /// heart's chambers and valves (mechanics_fsi_solver), in mL, mmHg and mL/s. A value a model
+  /// does not have is NaN.
+  struct BeatSample
+  {
+    double t;
+    double V_LV, V_RV;
+    double p_LV, p_AO;
+    double Q_AV;
+    bool   mitral_open, aortic_open;
+    double blood_volume;
+  };
+
   /// Indicators of one heartbeat. EDV and ESV are the largest and smallest LV volume of
   /// the beat; the aortic pressure is the aortic root pressure p_AO.
   struct BeatIndicators
@@ -20,8 +34,7 @@ namespace heart::circulation
     double       blood_volume;       ///< at the end of the beat [mL]
     double       blood_volume_drift; ///< (max - min) / max over the beat
     double       Q_AV_max;           ///< mL/s
-    /// Phase durations [ms] from the valve states (a valve is open while its flow is
-    /// positive): filling while the mitral valve is open, ejection while the aortic valve is
+    /// Phase durations [ms] from the valve states: filling while the mitral valve is open, ejection while the aortic valve is
     /// open, and the isovolumetric contraction (relaxation) while both are closed after the
     /// mitral (aortic) valve was last open. Each sample interval counts for the state at its
     /// end, so the durations are exact to a time step, and they add up to the period.
@@ -36,7 +49,13 @@ namespace heart::circulation
 
     /// Largest relative change of the haemodynamic indicators against `previous`.
     double relative_change(const BeatIndicators &previous) const;
+    /// The LV and aortic indicators with their units in the key (EDV_mL, ...).
+    void add_to(Summary &summary) const;
   };
+
+  /// indicators.txt: beat `number` against the normal ranges and the reference paper's values
+  /// (its Table 2), with the isovolumetric volume changes and the blood volume drift.
+  void write_indicator_table(const std::string &file, const BeatIndicators &beat, std::size_t number);
 
   /// Collects the samples of each heartbeat [k T, (k+1) T] and closes the beat when time
   /// reaches its end (within half a step).
@@ -47,12 +66,11 @@ namespace heart::circulation
     BeatAnalysis(double period, double time_step, bool left_heart = true);
 
     /// Returns the indicators of the beat this sample completes, if it completes one.
-    std::optional<BeatIndicators>
-    add_sample(double t, const State &c, const Algebraic &a, double blood_volume);
+    std::optional<BeatIndicators> add_sample(const BeatSample &s);
 
   private:
-    void start_beat(double t, const State &c, const Algebraic &a, double blood_volume);
-    void accumulate(double t, const State &c, const Algebraic &a, double blood_volume);
+    void start_beat(const BeatSample &s);
+    void accumulate(const BeatSample &s);
 
     double       period, half_step;
     bool         left_heart;
@@ -71,4 +89,4 @@ namespace heart::circulation
       aortic
     } last_open = Open::unknown;
   };
-} // namespace heart::circulation
+} // namespace heart

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-using namespace heart::circulation;
+using namespace heart;
 
 TEST(BeatAnalysis, IndicatorsOfASyntheticBeat)
 {
@@ -15,13 +15,9 @@ TEST(BeatAnalysis, IndicatorsOfASyntheticBeat)
   for (long n = 0; n <= long(std::lround(2 * T / dt)); ++n)
     {
       const double t = n * dt, s = std::sin(2 * M_PI * t / T);
-      State        c{};
-      c[V_LV] = 100 + 30 * s;
-      c[V_RV] = 120 + 40 * s;
-      Algebraic a{};
-      a.p_LV = 60 + 60 * s;
-      a.p_AO = 90 + 20 * std::cos(2 * M_PI * t / T);
-      if (auto b = analysis.add_sample(t, c, a, 5000.0))
+      const BeatSample sample{t, 100 + 30 * s, 120 + 40 * s, 60 + 60 * s, 90 + 20 * std::cos(2 * M_PI * t / T),
+                              0, false, false, 5000.0};
+      if (auto b = analysis.add_sample(sample))
         beats.push_back(*b);
     }
   ASSERT_EQ(beats.size(), 2u);
@@ -41,8 +37,8 @@ TEST(BeatAnalysis, IndicatorsOfASyntheticBeat)
 
 TEST(BeatAnalysis, PhasesFromTheValveStates)
 {
-  // Per beat of 0.8 s: filling (mitral flow) 0-400 ms, both closed 400-450 ms, ejection
-  // (aortic flow) 450-750 ms, both closed 750-800 ms. V_LV rises from 50 to 120 mL in
+  // Per beat of 0.8 s: filling (mitral valve open) 0-400 ms, both closed 400-450 ms, ejection
+  // (aortic valve open) 450-750 ms, both closed 750-800 ms. V_LV rises from 50 to 120 mL in
   // filling, leaks 1.2 mL in the contraction, falls to 50.6 mL in ejection and leaks 0.6 mL
   // in the relaxation.
   const double T = 0.8, dt = 1e-4;
@@ -51,19 +47,18 @@ TEST(BeatAnalysis, PhasesFromTheValveStates)
   for (long n = 0; n <= long(std::lround(2 * T / dt)); ++n)
     {
       const double t = n * dt, s = 1e3 * std::fmod(t + 1e-9, T) - 1e-6; // ms into the beat
-      State        c{};
-      Algebraic    a{};
-      a.Q_MV = s < 400 ? 100 : -1e-3;
-      a.Q_AV = s >= 450 && s < 750 ? 300 : -1e-3;
+      const bool ejecting = s >= 450 && s < 750;
+      double     V_LV;
       if (s < 400)
-        c[V_LV] = 50 + 70 * s / 400;
+        V_LV = 50 + 70 * s / 400;
       else if (s < 450)
-        c[V_LV] = 120 - 1.2 * (s - 400) / 50;
-      else if (s < 750)
-        c[V_LV] = 118.8 - 68.2 * (s - 450) / 300;
+        V_LV = 120 - 1.2 * (s - 400) / 50;
+      else if (ejecting)
+        V_LV = 118.8 - 68.2 * (s - 450) / 300;
       else
-        c[V_LV] = 50.6 - 0.6 * (s - 750) / 50;
-      if (auto b = analysis.add_sample(t, c, a, 5000.0))
+        V_LV = 50.6 - 0.6 * (s - 750) / 50;
+      const BeatSample sample{t, V_LV, 0, 0, 0, ejecting ? 300 : -1e-3, s < 400, ejecting, 5000.0};
+      if (auto b = analysis.add_sample(sample))
         beats.push_back(*b);
     }
   ASSERT_EQ(beats.size(), 2u);
