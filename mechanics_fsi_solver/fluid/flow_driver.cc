@@ -60,7 +60,7 @@ namespace heart::mechanics
       valves = std::make_unique<RiisValves>(context.comm, p.valves, context.scene.case_folder, context.scene.file,
                                             context.output_dir);
       context.logger.info("valves: " + std::to_string(valves->check_in(fluid, context.scene.file)) +
-                          " fluid cells in their band");
+                          " fluid cells in their band");  beats = LeftHeartBeats::make(context, *valves);
     }
     context.logger.info("fluid: " + std::to_string(fluid.n_vertices()) + " vertices, " +
                         std::to_string(space.n_dofs()) + " P1-P1 DoFs, " +
@@ -120,6 +120,8 @@ namespace heart::mechanics
     fluid.save(out);
     if (valves)
       valves->save(out);
+    if (beats)
+      beats->save(out);
     series.save(out);
     save_csv_size(out, "fluid.csv", csv.get());
     counts.save(out, "fluid counts", linear.n_preconditioner_setups());
@@ -139,6 +141,8 @@ namespace heart::mechanics
       valves->restore(in);
       valves->place_in(fluid);
     }
+    if (beats)
+      beats->restore(in);
     series.restore(in);
     open_time_series(&in);
     counts.restore(in, "fluid counts");
@@ -173,6 +177,8 @@ namespace heart::mechanics
 
   void FlowDriver::open_time_series(const CheckpointReader *restart)
   {
+    if (beats)
+      beats->open(restart);
     if (!context.logger.is_root())
       return;
     std::vector<CsvWriter::Column> columns = {{"t", "s"}};
@@ -196,6 +202,9 @@ namespace heart::mechanics
       for (const RiisValve &v : valves->valves())
         columns.push_back({"c_" + v.name(), ""});
     }
+    if (beats)
+      for (const CsvWriter::Column &c : LeftHeartBeats::volume_columns())
+        columns.push_back(c);
     columns.insert(columns.end(), {{"divergence_L1", "m^3/s"}, {"volume", "m^3"}, {"volume_balance", "m^3"},
                                    {"newton_iterations", ""}});
     csv = open_csv(context.output_dir, "fluid.csv", columns, restart);
@@ -226,10 +235,14 @@ namespace heart::mechanics
       row.push_back(womersley->flow_rate(t));
     if (valves)
     {
-      for (const double pressure : valves->pressures_in(fluid))
-        row.push_back(pressure);
-      for (const double c : valves->openings())
-        row.push_back(c);
+      const std::vector<double> pressures = valves->pressures_in(fluid);
+      row.insert(row.end(), pressures.begin(), pressures.end());
+      row.insert(row.end(), valves->openings().begin(), valves->openings().end());
+      if (beats)
+      {
+        const std::vector<double> chambers = beats->add(t, fluid, pressures, valves->openings());
+        row.insert(row.end(), chambers.begin(), chambers.end());
+      }
     }
     const auto [divergence, volume] = fluid.divergence_and_volume();
     // The blood's balance: the domain's volume change plus what left through the sections.
@@ -286,6 +299,11 @@ namespace heart::mechanics
     {
       column += valves->control_volumes().size() + valves->valves().size();
       summary.add("valve_events", double(valves->n_events()));
+    }
+    if (beats)
+    {
+      column += LeftHeartBeats::volume_columns().size();
+      beats->summarise(summary);
     }
     summary.add("divergence_L1_m3_per_s", last_row[column]);
     // The blood's balance over the run, relative to the domain's volume.

@@ -9,6 +9,7 @@
 #include "fluid_linear_solver.h"
 #include "newton_solver.h"
 #include "program.h"
+#include "left_heart_beats.h"
 #include "riis_valves.h"
 #include "simplex_space.h"
 #include "summary.h"
@@ -58,6 +59,7 @@ namespace heart::mechanics
     FluidLinearSolver                           linear;
     NewtonSolver                                newton;
     std::unique_ptr<RiisValves>                 valves; ///< none without Valves
+    std::unique_ptr<LeftHeartBeats>             beats;  ///< with the left heart's valves
     std::unique_ptr<CsvWriter>                  csv;
     FieldSeries                                 series;
     std::vector<double>                         last_row;

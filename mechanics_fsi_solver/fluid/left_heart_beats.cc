@@ -1,6 +1,7 @@
 #include "left_heart_beats.h"
 
 #include "checkpoint.h"
+#include "mesh_tags.h"
 
 #include <algorithm>
 #include <cmath>
@@ -53,16 +54,23 @@ namespace heart::mechanics
     csv = open_csv(context.output_dir, "heart_beats.csv", columns, restart);
   }
 
-  void LeftHeartBeats::add(double t, const std::vector<double> &pressures, const std::vector<double> &openings,
-                           double V_LV, double Q_AV)
+  std::vector<CsvWriter::Column> LeftHeartBeats::volume_columns()
+  {
+    return {{"V_LA", "m^3"}, {"V_LV", "m^3"}, {"V_AA", "m^3"}};
+  }
+
+  std::vector<double> LeftHeartBeats::add(double t, const FluidDynamics &fluid, const std::vector<double> &pressures,
+                                          const std::vector<double> &openings)
   {
     constexpr double mmHg = 133.322387415, mL = 1e-6;
     const double     none = std::numeric_limits<double>::quiet_NaN(); // the RV and the 0D blood are not here
+    const std::vector<double> volumes = fluid.volumes_of({tags::fluid_la, tags::fluid_lv, tags::fluid_aa});
+    const double              Q_AV    = fluid.flow_rate(tags::fluid_ao);
     // A valve is open from its first opening step until it has closed again: c > 0.
-    const auto b = analysis.add_sample({t, V_LV / mL, none, pressures[LV] / mmHg, pressures[AA] / mmHg, Q_AV / mL,
-                                        openings[MV] > 0, openings[AV] > 0, none});
+    const auto b = analysis.add_sample({t, volumes[1] / mL, none, pressures[LV] / mmHg, pressures[AA] / mmHg,
+                                        Q_AV / mL, openings[MV] > 0, openings[AV] > 0, none});
     if (!b)
-      return;
+      return volumes;
     done.push_back(*b);
     if (csv)
     {
@@ -73,6 +81,7 @@ namespace heart::mechanics
     line << "beat " << b->beat << " (3D): EDV " << b->EDV << " mL, ESV " << b->ESV << " mL, EF " << b->EF
          << " %, max p_LV " << b->p_LV_max << " mmHg, Q_AV max " << b->Q_AV_max << " mL/s";
     context.logger.info(line.str());
+    return volumes;
   }
 
   void LeftHeartBeats::save(CheckpointWriter &out) const

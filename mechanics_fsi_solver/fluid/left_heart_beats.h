@@ -24,10 +24,13 @@ namespace heart::mechanics
 
     /// heart_beats.csv, new or continued from `restart` (after restore()).
     void open(const CheckpointReader *restart);
-    /// One step: the control volumes' pressures [Pa] and the valves' openings (in RiisValves's
-    /// orders), the LV's 3D volume [m^3] and the aortic section's outward flow [m^3/s].
-    void add(double t, const std::vector<double> &pressures, const std::vector<double> &openings, double V_LV,
-             double Q_AV);
+    /// The chambers' volume columns of the flow's CSV (V_LA, V_LV, V_AA).
+    static std::vector<CsvWriter::Column> volume_columns();
+    /// One step (collective): the chambers' 3D volumes of `fluid`'s mesh (its fluid subdomains),
+    /// its aortic section's outward flow, the control volumes' `pressures` [Pa] and the valves'
+    /// `openings` (in RiisValves's orders). Returns the volumes for volume_columns() [m^3].
+    std::vector<double> add(double t, const FluidDynamics &fluid, const std::vector<double> &pressures,
+                            const std::vector<double> &openings);
     void save(CheckpointWriter &out) const;
     void restore(const CheckpointReader &in);
     /// The last complete beat's indicators, and indicators.txt (none before the first beat ends).

@@ -232,9 +232,10 @@ namespace heart::mechanics
         columns.push_back({"p_" + v.name, "Pa"});
       for (const RiisValve &v : valves->valves())
         columns.push_back({"c_" + v.name(), ""});
-      // The left heart's chambers (its fluid subdomains), for the PV loops.
-      columns.insert(columns.end(), {{"V_LA", "m^3"}, {"V_LV", "m^3"}, {"V_AA", "m^3"}});
     }
+    if (beats)
+      for (const CsvWriter::Column &c : LeftHeartBeats::volume_columns())
+        columns.push_back(c);
     columns.insert(columns.end(), {{"fluid_volume_change", "m^3"},
                                    {"inflow_volume_to_last_step", "m^3"},
                                    {"newton_iterations", ""},
@@ -257,10 +258,11 @@ namespace heart::mechanics
       const std::vector<double> volumes = valves->pressures_in(fluid);
       boundaries.insert(boundaries.end(), volumes.begin(), volumes.end());
       boundaries.insert(boundaries.end(), valves->openings().begin(), valves->openings().end());
-      const std::vector<double> chambers = fluid.volumes_of({tags::fluid_la, tags::fluid_lv, tags::fluid_aa});
-      boundaries.insert(boundaries.end(), chambers.begin(), chambers.end());
       if (beats)
-        beats->add(t, volumes, valves->openings(), chambers[1], q_out);
+      {
+        const std::vector<double> chambers = beats->add(t, fluid, volumes, valves->openings());
+        boundaries.insert(boundaries.end(), chambers.begin(), chambers.end());
+      }
     }
     // The mesh of this step holds the wall of the last one (d_ALE^{n+1} lifts d^n): its volume
     // change is the net inflow up to the last step.

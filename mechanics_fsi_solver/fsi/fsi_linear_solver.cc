@@ -27,6 +27,12 @@ namespace heart::mechanics
     for (const auto &x : solid_nodes)
       coordinates.insert(coordinates.end(), {x[0], x[1], x[2]});
     ksp = right_preconditioned_gmres(comm, "fsi_", matrix.petsc());
+    // Deflated GMRES (Erhel, Burrage & Pohl 1996) with PETSc's defaults (restart 30, one
+    // deflated eigenvalue per restart). In the left heart's isovolumetric contraction the block
+    // sweep leaves a few slow modes (the enclosed LV's pressure against its wall): GMRES
+    // needs 100-480 iterations per solve there and DGMRES about 52, as early in the beat
+    // (docs/fsi.md).
+    check_petsc(KSPSetType(ksp, KSPDGMRES), "KSPSetType");
     check_petsc(ISCreateStride(comm, sigma.n_fluid_rows(), sigma.first_row(), 1, &fluid_rows), "ISCreateStride");
     check_petsc(ISCreateStride(comm, sigma.n_solid_rows(), sigma.first_row() + sigma.n_fluid_rows(), 1, &solid_rows),
                 "ISCreateStride");

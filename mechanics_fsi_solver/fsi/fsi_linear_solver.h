@@ -15,7 +15,7 @@
 
 namespace heart::mechanics
 {
-  /// The linear systems of the monolithic FSI: right-preconditioned GMRES with a block
+  /// The linear systems of the monolithic FSI: right-preconditioned deflated GMRES with a block
   /// preconditioner on the fluid and solid blocks (PETSc PCFIELDSPLIT on the system's two row
   /// ranges). The fluid block gets the fluid's own preconditioner (FluidLinearSolver: SIMPLE
   /// Schur complement, BoomerAMG on the pressure), the solid block smoothed aggregation AMG
