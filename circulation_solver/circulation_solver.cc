@@ -439,7 +439,10 @@ namespace heart::circulation
     if (beats_done.empty())
       {
         context.logger.info("no complete heartbeat: no beat indicators in the summary");
-        s.add("blood_volume_drift_run_relative", (blood_max - blood_min) / blood_max);
+        // With the 3D left heart the 0D part's volume changes by what the 3D domain holds:
+        // mechanics_fsi_solver's post-processing reports the total (blood_volume.csv).
+        if (left_heart != "fluid")
+          s.add("blood_volume_drift_run_relative", (blood_max - blood_min) / blood_max);
         s.merge_into(context.summary_file());
         return;
       }

@@ -6,7 +6,8 @@ fluid.csv, with the valves' opening coefficients and their events (valve_events.
 valves; the pressure wave of a monolithic FSI run, when it wrote fsi.csv (the wall's radial
 displacement at the stations over time, its space-time map, the axis pressure at a few times,
 the arrival times against the measured and Moens-Korteweg speeds); the left heart's PV loops and
-traces, when fsi.csv has its chambers' volumes. Usage: plots.py OUTPUT_DIR"""
+traces, when fsi.csv has its chambers' volumes, and the total blood volume of the 3D fluid and the
+0D circulation (blood_volume.csv) when both ran. Usage: plots.py OUTPUT_DIR"""
 
 import csv
 import json
@@ -59,15 +60,22 @@ def fluid_traces(out):
     fig.savefig(Path(out) / "fluid_traces.png", dpi=110)
 
 
-def fsi_wave(out):
+def fsi_series(out):
+    """fsi.csv's column names (without units) and rows, or None without rows."""
     path = Path(out) / "fsi.csv"
     if not path.exists():
-        return
+        return None
     reader = csv.reader(path.open())
     header = [name.split(" [")[0] for name in next(reader)]
     rows = [[float(x) for x in row] for row in reader]
-    if not rows:
+    return (header, rows) if rows else None
+
+
+def fsi_wave(out):
+    series = fsi_series(out)
+    if series is None:
         return
+    header, rows = series
     t = [1e3 * r[0] for r in rows]
     wall = [(float(n[3:-2]), k) for k, n in enumerate(header) if n.startswith("dr_")]
     # The stations' columns name their z (p_10mm); p_in, p_LV are the sections and chambers.
@@ -120,14 +128,10 @@ def fsi_heart(out):
     """The left heart's PV loops (LV, LA: control-volume pressure against the chamber's 3D
     volume) and its traces of pressures, volumes, section flows and valve openings, with the
     valve events marked."""
-    path = Path(out) / "fsi.csv"
-    if not path.exists():
+    data = fsi_series(out)
+    if data is None or "V_LV" not in data[0]:
         return
-    reader = csv.reader(path.open())
-    header = [name.split(" [")[0] for name in next(reader)]
-    rows = [[float(x) for x in row] for row in reader]
-    if not rows or "V_LV" not in header:
-        return
+    header, rows = data
     column = {name: k for k, name in enumerate(header)}
     series = {name: [r[k] for r in rows] for name, k in column.items()}
     mmHg, mL = 1 / 133.322, 1e6
@@ -167,10 +171,44 @@ def fsi_heart(out):
     plt.close(fig)
 
 
+def total_blood_volume(out):
+    """The blood of the 3D fluid domain and of the 0D circulation together, at circulation.csv's
+    times: blood_volume.csv, and its largest variation relative to the first total in
+    summary.json. The fluid mesh of a step holds the wall of the step before, so the 3D volume
+    lags its inflow by one step (a step's flow, about 1e-5 of the total)."""
+    out = Path(out)
+    fsi, circulation, summary = out / "fsi.csv", out / "circulation.csv", out / "summary.json"
+    if not (fsi.exists() and circulation.exists() and summary.exists()):
+        return
+    figures = json.loads(summary.read_text())
+    if "fluid_volume_initial_m3" not in figures:
+        return
+    data = fsi_series(out)
+    if data is None:
+        return
+    header, rows = data
+    column = {name: k for k, name in enumerate(header)}
+    V_3D = {round(r[0], 9): 1e6 * (figures["fluid_volume_initial_m3"] + r[column["fluid_volume_change"]]) for r in rows}
+    V_3D[0.0] = 1e6 * figures["fluid_volume_initial_m3"]
+    lines, totals = ["t [s],V_3D [mL],V_0D [mL],V_total [mL]"], []
+    for r in csv.DictReader(circulation.open()):
+        t = round(float(r["t [s]"]), 9)
+        if t in V_3D:
+            V_0D = float(r["V_total [mL]"])
+            totals.append(V_3D[t] + V_0D)
+            lines.append(f"{t:.10g},{V_3D[t]:.10g},{V_0D:.10g},{totals[-1]:.10g}")
+    if not totals:
+        return
+    (out / "blood_volume.csv").write_text("\n".join(lines) + "\n")
+    figures["blood_volume_3D_0D_variation_relative"] = (max(totals) - min(totals)) / totals[0]
+    summary.write_text(json.dumps(figures, indent=2) + "\n")
+
+
 def main(out):
     fluid_traces(out)
     fsi_wave(out)
     fsi_heart(out)
+    total_blood_volume(out)
     path = Path(out) / "midline.csv"
     if not path.exists():
         return

@@ -196,12 +196,8 @@ namespace heart::mechanics
     if (womersley)
       columns.push_back({"Q_exact", "m^3/s"});
     if (valves)
-    {
-      for (const CaseControlVolume &v : valves->control_volumes())
-        columns.push_back({"p_" + v.name, "Pa"});
-      for (const RiisValve &v : valves->valves())
-        columns.push_back({"c_" + v.name(), ""});
-    }
+      for (const CsvWriter::Column &c : valves->columns())
+        columns.push_back(c);
     if (beats)
       for (const CsvWriter::Column &c : LeftHeartBeats::volume_columns())
         columns.push_back(c);

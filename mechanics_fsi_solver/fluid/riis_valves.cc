@@ -76,6 +76,16 @@ namespace heart::mechanics
     return fluid.update_valve_band(surfaces);
   }
 
+  std::vector<CsvWriter::Column> RiisValves::columns() const
+  {
+    std::vector<CsvWriter::Column> columns;
+    for (const CaseControlVolume &v : volumes)
+      columns.push_back({"p_" + v.name, "Pa"});
+    for (const RiisValve &v : surfaces)
+      columns.push_back({"c_" + v.name(), ""});
+    return columns;
+  }
+
   std::vector<double> RiisValves::pressures_in(const FluidDynamics &fluid) const
   {
     std::vector<double> pressures;

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "case_valves.h"
+#include "csv_writer.h"
 #include "fluid_dynamics.h"
 #include "field_series.h"
 #include "riis_valve.h"
@@ -48,6 +49,8 @@ namespace heart::mechanics
     std::vector<double> pressures_in(const FluidDynamics &fluid) const;
 
     const std::vector<CaseControlVolume> &control_volumes() const { return volumes; }
+    /// A flow's CSV columns of pressures_in() and openings(): p_<volume>, c_<valve>.
+    std::vector<CsvWriter::Column> columns() const;
     const std::vector<RiisValve>         &valves() const { return surfaces; }
 
     /// Step to t with the control volumes' mean pressures (in the order of control_volumes());

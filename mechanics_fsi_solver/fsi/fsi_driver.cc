@@ -227,12 +227,8 @@ namespace heart::mechanics
     if (!circulation_sections.empty())
       columns.insert(columns.end(), {{"p_in", "Pa"}, {"p_out", "Pa"}});
     if (valves)
-    {
-      for (const CaseControlVolume &v : valves->control_volumes())
-        columns.push_back({"p_" + v.name, "Pa"});
-      for (const RiisValve &v : valves->valves())
-        columns.push_back({"c_" + v.name(), ""});
-    }
+      for (const CsvWriter::Column &c : valves->columns())
+        columns.push_back(c);
     if (beats)
       for (const CsvWriter::Column &c : LeftHeartBeats::volume_columns())
         columns.push_back(c);
@@ -305,6 +301,7 @@ namespace heart::mechanics
     summary.add("preconditioner_setups", double(counts.setups(linear.n_preconditioner_setups())));
     summary.add("fluid_vertices", double(fluid.n_vertices()));
     summary.add("solid_vertices", double(solid.n_vertices()));
+    summary.add("fluid_volume_initial_m3", initial_volume);
     summary.add("largest_fluid_volume_change_m3", largest_change);
     summary.add("volume_balance_relative", largest_change > 0 ? largest_imbalance / largest_change : 0.0);
     if (valves)

@@ -56,6 +56,12 @@ class LeftHeart(unittest.TestCase):
             self.assertAlmostEqual(float(circulation[-1]["t [s]"]), 0.002)
             self.assertGreater(gained, 0.1)
             self.assertLess(abs(lost - gained), lag, (lost, gained, lag))
+            # The same total, from the post-processing (blood_volume.csv): the goal of
+            # 1e-5 over three beats holds with room here.
+            with open(out / "blood_volume.csv") as f:
+                self.assertEqual(len(list(csv.DictReader(f))), 3)
+            s = json.loads((out / "summary.json").read_text())
+            self.assertLess(s["blood_volume_3D_0D_variation_relative"], 1e-5)
             for name in ("flow.pvd", "wall.pvd", "valve_MV.pvd", "valve_AV.pvd", "d_ale.pvd", "heart_pv_loops.png",
                          "heart_traces.png"):
                 self.assertTrue((out / name).is_file(), name)
