@@ -177,6 +177,8 @@ namespace heart::mechanics
 
   void FlowDriver::open_time_series(const CheckpointReader *restart)
   {
+    if (valves)
+      valves->open_log(restart);
     if (beats)
       beats->open(restart);
     if (!context.logger.is_root())

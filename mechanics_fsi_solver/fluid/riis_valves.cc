@@ -50,11 +50,21 @@ namespace heart::mechanics
       series.push_back(std::make_unique<FieldSeries>(comm, output_dir, "valve_" + name));
     }
     log_file = output_dir + "/valve_events.csv";
-    if (root && !surfaces.empty())
+  }
+
+  void RiisValves::open_log(const CheckpointReader *restart)
+  {
+    if (!root || surfaces.empty())
+      return;
+    if (!restart)
     {
       log.open(log_file);
       log << "t [s],valve,event,pressure_jump [Pa]\n";
+      return;
     }
+    // The events after the checkpoint are logged again.
+    std::filesystem::resize_file(log_file, std::uintmax_t(restart->get("valve log bytes").at(0)));
+    log.open(log_file, std::ios::app);
   }
 
   unsigned long RiisValves::check_in(FluidDynamics &fluid, const std::string &scene_file) const
@@ -192,11 +202,5 @@ namespace heart::mechanics
       surfaces[k].place(in.get_records<Point3>("valve " + surfaces[k].name() + " surface"));
       series[k]->restore(in);
     }
-    if (!log.is_open())
-      return;
-    // The events after the checkpoint are logged again.
-    log.close();
-    std::filesystem::resize_file(log_file, std::uintmax_t(in.get("valve log bytes").at(0)));
-    log.open(log_file, std::ios::app);
   }
 } // namespace heart::mechanics

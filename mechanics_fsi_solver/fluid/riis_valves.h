@@ -67,7 +67,10 @@ namespace heart::mechanics
 
     /// The valve surfaces at t, for ParaView (root writes; one .pvd per valve).
     void write(double t, unsigned int index);
-    /// The valves' states, surfaces, event log and series into a checkpoint, and back.
+    /// valve_events.csv, new or (with `restart`) cut back to its size at that checkpoint and
+    /// continued; after restore(). The root's.
+    void open_log(const CheckpointReader *restart);
+    /// The valves' states, surfaces, event log size and series into a checkpoint, and back.
     void save(CheckpointWriter &out);
     void restore(const CheckpointReader &in);
 

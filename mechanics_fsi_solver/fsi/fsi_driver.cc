@@ -206,6 +206,8 @@ namespace heart::mechanics
 
   void FsiDriver::open_time_series(const CheckpointReader *restart)
   {
+    if (valves)
+      valves->open_log(restart);
     if (beats)
       beats->open(restart);
     if (!context.logger.is_root())
