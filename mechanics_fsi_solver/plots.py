@@ -20,6 +20,18 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
+def valve_events(out):
+    path = Path(out) / "valve_events.csv"
+    return list(csv.DictReader(path.open())) if path.exists() else []
+
+
+def mark_valve_events(ax, events):
+    """Openings dashed, closings dotted."""
+    for e in events:
+        ax.axvline(float(e["t [s]"]), color="grey" if e["event"] == "opens" else "black", lw=0.6,
+                   ls="--" if e["event"] == "opens" else ":")
+
+
 def fluid_traces(out):
     path = Path(out) / "fluid.csv"
     if not path.exists():
@@ -39,16 +51,12 @@ def fluid_traces(out):
               ("largest nodal error [m/s]", [n for n in ("velocity_error_max",) if n in column], 1),
               ("Newton iterations", ["newton_iterations"], 1)]
     panels = [p for p in panels if p[1]]
-    events = []
-    if (Path(out) / "valve_events.csv").exists():
-        events = list(csv.DictReader((Path(out) / "valve_events.csv").open()))
+    events = valve_events(out)
     fig, axes = plt.subplots(len(panels), 1, figsize=(7, 2.2 * len(panels)), sharex=True)
     for ax, (label, names, scale) in zip(axes, panels):
         for name in names:
             ax.plot(t, [scale * r[column[name]] for r in rows], label=name)
-        for e in events:
-            ax.axvline(float(e["t [s]"]), color="grey" if e["event"] == "opens" else "black", lw=0.6,
-                       ls="--" if e["event"] == "opens" else ":")
+        mark_valve_events(ax, events)
         ax.set_ylabel(label)
         if "error" in label:
             ax.set_yscale("log")
@@ -135,9 +143,7 @@ def fsi_heart(out):
     column = {name: k for k, name in enumerate(header)}
     series = {name: [r[k] for r in rows] for name, k in column.items()}
     mmHg, mL = 1 / 133.322, 1e6
-    events = []
-    if (Path(out) / "valve_events.csv").exists():
-        events = list(csv.DictReader((Path(out) / "valve_events.csv").open()))
+    events = valve_events(out)
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
     for ax, chamber in zip(axes, ("LV", "LA")):
         if f"p_{chamber}" in series:
@@ -158,9 +164,7 @@ def fsi_heart(out):
     for ax, (label, names, scale) in zip(axes, panels):
         for name in names:
             ax.plot(t, [scale * v for v in series[name]], label=name)
-        for e in events:
-            ax.axvline(float(e["t [s]"]), color="grey" if e["event"] == "opens" else "black", lw=0.6,
-                       ls="--" if e["event"] == "opens" else ":")
+        mark_valve_events(ax, events)
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, ncol=5)

@@ -198,10 +198,7 @@ namespace heart::mechanics
     if (womersley)
       columns.push_back({"Q_exact", "m^3/s"});
     if (valves)
-      for (const CsvWriter::Column &c : valves->columns())
-        columns.push_back(c);
-    if (beats)
-      for (const CsvWriter::Column &c : LeftHeartBeats::volume_columns())
+      for (const CsvWriter::Column &c : valve_columns(*valves, beats.get()))
         columns.push_back(c);
     columns.insert(columns.end(), {{"divergence_L1", "m^3/s"}, {"volume", "m^3"}, {"volume_balance", "m^3"},
                                    {"newton_iterations", ""}});
@@ -233,14 +230,8 @@ namespace heart::mechanics
       row.push_back(womersley->flow_rate(t));
     if (valves)
     {
-      const std::vector<double> pressures = valves->pressures_in(fluid);
-      row.insert(row.end(), pressures.begin(), pressures.end());
-      row.insert(row.end(), valves->openings().begin(), valves->openings().end());
-      if (beats)
-      {
-        const std::vector<double> chambers = beats->add(t, fluid, pressures, valves->openings());
-        row.insert(row.end(), chambers.begin(), chambers.end());
-      }
+      const std::vector<double> part = valve_row(t, fluid, *valves, beats.get());
+      row.insert(row.end(), part.begin(), part.end());
     }
     const auto [divergence, volume] = fluid.divergence_and_volume();
     // The blood's balance: the domain's volume change plus what left through the sections.
@@ -295,14 +286,11 @@ namespace heart::mechanics
       summary.add("Q_exact_m3_per_s", last_row[column++]);
     if (valves)
     {
-      column += valves->control_volumes().size() + valves->valves().size();
+      column += valve_columns(*valves, beats.get()).size();
       summary.add("valve_events", double(valves->n_events()));
     }
     if (beats)
-    {
-      column += LeftHeartBeats::volume_columns().size();
       beats->summarise(summary);
-    }
     summary.add("divergence_L1_m3_per_s", last_row[column]);
     // The blood's balance over the run, relative to the domain's volume.
     summary.add("volume_balance_relative", last_row[column + 2] / last_row[column + 1]);

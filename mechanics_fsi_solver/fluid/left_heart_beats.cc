@@ -23,6 +23,28 @@ namespace heart::mechanics
     }
   } // namespace
 
+  std::vector<CsvWriter::Column> valve_columns(const RiisValves &valves, const LeftHeartBeats *beats)
+  {
+    std::vector<CsvWriter::Column> columns = valves.columns();
+    if (beats)
+      for (const CsvWriter::Column &c : LeftHeartBeats::volume_columns())
+        columns.push_back(c);
+    return columns;
+  }
+
+  std::vector<double> valve_row(double t, const FluidDynamics &fluid, const RiisValves &valves, LeftHeartBeats *beats)
+  {
+    const std::vector<double> pressures = valves.pressures_in(fluid);
+    std::vector<double>       row       = pressures;
+    row.insert(row.end(), valves.openings().begin(), valves.openings().end());
+    if (beats)
+    {
+      const std::vector<double> chambers = beats->add(t, fluid, pressures, valves.openings());
+      row.insert(row.end(), chambers.begin(), chambers.end());
+    }
+    return row;
+  }
+
   std::unique_ptr<LeftHeartBeats> LeftHeartBeats::make(const RunContext &context, const RiisValves &valves)
   {
     const auto volume = [](const CaseControlVolume &v) { return v.name; };

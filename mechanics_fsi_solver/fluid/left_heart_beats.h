@@ -11,6 +11,14 @@
 
 namespace heart::mechanics
 {
+  class LeftHeartBeats;
+
+  /// The valves' part of a flow's CSV: the control volumes' pressures, the openings and, with
+  /// the left heart's `beats`, the chambers' volumes. The row is collective and, with `beats`,
+  /// also its step's sample.
+  std::vector<CsvWriter::Column> valve_columns(const RiisValves &valves, const LeftHeartBeats *beats);
+  std::vector<double> valve_row(double t, const FluidDynamics &fluid, const RiisValves &valves, LeftHeartBeats *beats);
+
   /// The heartbeat of the 3D left heart (the reference paper's Table 2): per step, the LV's
   /// volume of the fluid mesh, its control-volume pressure against the aorta's, the aortic
   /// section's flow and the valves' states; per beat, the indicators into heart_beats.csv; at

@@ -229,10 +229,7 @@ namespace heart::mechanics
     if (!circulation_sections.empty())
       columns.insert(columns.end(), {{"p_in", "Pa"}, {"p_out", "Pa"}});
     if (valves)
-      for (const CsvWriter::Column &c : valves->columns())
-        columns.push_back(c);
-    if (beats)
-      for (const CsvWriter::Column &c : LeftHeartBeats::volume_columns())
+      for (const CsvWriter::Column &c : valve_columns(*valves, beats.get()))
         columns.push_back(c);
     columns.insert(columns.end(), {{"fluid_volume_change", "m^3"},
                                    {"inflow_volume_to_last_step", "m^3"},
@@ -253,14 +250,8 @@ namespace heart::mechanics
       boundaries = {fluid.mean_pressure(tags::fluid_pv), fluid.mean_pressure(tags::fluid_ao)};
     if (valves)
     {
-      const std::vector<double> volumes = valves->pressures_in(fluid);
-      boundaries.insert(boundaries.end(), volumes.begin(), volumes.end());
-      boundaries.insert(boundaries.end(), valves->openings().begin(), valves->openings().end());
-      if (beats)
-      {
-        const std::vector<double> chambers = beats->add(t, fluid, volumes, valves->openings());
-        boundaries.insert(boundaries.end(), chambers.begin(), chambers.end());
-      }
+      const std::vector<double> part = valve_row(t, fluid, *valves, beats.get());
+      boundaries.insert(boundaries.end(), part.begin(), part.end());
     }
     // The mesh of this step holds the wall of the last one (d_ALE^{n+1} lifts d^n): its volume
     // change is the net inflow up to the last step.
