@@ -81,8 +81,8 @@ namespace heart::ale
         write_row(t, record, quality, seconds);
         if (step % context.scene.output_every == 0)
           write_fields(t, unsigned(step / context.scene.output_every));
-        if (context.checkpoint_due(step, step == n))
-          write_checkpoint(step);
+        // A written checkpoint is continued with a fresh preconditioner: so is this run.
+        fresh_preconditioner = context.end_of_step(step, checkpoint(step), step == n);
         progress->update(step, t);
       }
     }
@@ -122,11 +122,12 @@ namespace heart::ale
     return record;
   }
 
-  void LiftingDriver::write_checkpoint(long step)
+  std::unique_ptr<CheckpointWriter> LiftingDriver::checkpoint(long step)
   {
-    Timers::Scope    scope(context.timers.section("checkpoint"));
-    CheckpointWriter out(context.comm, checkpoint_folder(output_dir), context.participant, step,
-                         step * context.scene.time_step);
+    Timers::Scope     scope(context.timers.section("checkpoint"));
+    auto              state = std::make_unique<CheckpointWriter>(context.comm, checkpoint_folder(output_dir),
+                                                                 context.participant, step, step * context.scene.time_step);
+    CheckpointWriter &out   = *state;
     lifting.save(out);
     series.save(out);
     save_csv_size(out, "ale.csv", csv.get());
@@ -135,8 +136,7 @@ namespace heart::ale
     out.add("ale worst quality", {worst.min_det_F, worst.best_quality, worst.worst_quality, double(worst.inverted),
                                   worst.volume, worst.cavity_volume, worst_time});
     out.add_record("ale worst place", std::vector<char>(worst.worst_place.begin(), worst.worst_place.end()));
-    out.commit();
-    fresh_preconditioner = true;
+    return state;
   }
 
   long LiftingDriver::read_checkpoint()

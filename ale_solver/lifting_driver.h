@@ -51,7 +51,8 @@ namespace heart::ale
     void         open_time_series(const CheckpointReader *restart);
     /// Everything the time loop continues from after `step`; the next step rebuilds the
     /// preconditioner, as the first step of a run restarted there does.
-    void         write_checkpoint(long step);
+    /// The state at the end of `step`, for RunContext::end_of_step.
+    std::unique_ptr<CheckpointWriter> checkpoint(long step);
     /// The state of the restart checkpoint; returns its step.
     long         read_checkpoint();
     void         write_row(double t, const NewtonRecord &record, const MeshQuality &q, double seconds);

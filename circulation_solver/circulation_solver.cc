@@ -102,7 +102,8 @@ namespace heart::circulation
     /// The CSV files, new or continued from the byte sizes of a checkpoint.
     void open_outputs(const RunContext &context, const std::vector<double> &continue_at);
     /// Everything a continued run needs after `step` (docs/reliability.md).
-    void write_checkpoint(unsigned long step, double t, const State &c, const RunContext &context);
+    /// The state at the end of `step`, for RunContext::end_of_step.
+    std::unique_ptr<CheckpointWriter> checkpoint(unsigned long step, const State &c, const RunContext &context) const;
     /// Restores c and the analysis from the restart checkpoint; returns its CSV sizes.
     std::vector<double> read_checkpoint(State &c, const RunContext &context);
     void set_up_coupling(const RunContext &context);
@@ -225,9 +226,8 @@ namespace heart::circulation
           Timers::Scope scope(recording);
           limit_cycle = record(step, t, c, context);
         }
+        context.end_of_step(step, checkpoint(step, c, context), step == n_steps || limit_cycle);
         progress->update(step, t);
-        if (context.checkpoint_due(step, step == n_steps || limit_cycle))
-          write_checkpoint(step, t, c, context);
         if (limit_cycle)
           break;
       }
@@ -237,10 +237,12 @@ namespace heart::circulation
     progress->finish("done");
   }
 
-  void CirculationSolver::write_checkpoint(unsigned long step, double t, const State &c, const RunContext &context)
+  std::unique_ptr<CheckpointWriter> CirculationSolver::checkpoint(unsigned long step, const State &c,
+                                                                 const RunContext &context) const
   {
-    Timers::Scope    scope(context.timers.section("checkpoint"));
-    CheckpointWriter out(context.comm, checkpoint_folder(context.output_dir), context.participant, step, t);
+    Timers::Scope     scope(context.timers.section("checkpoint"));
+    auto              state = context.checkpoint_writer(step);
+    CheckpointWriter &out   = *state;
     out.add("state", std::vector<double>(c.begin(), c.end()));
     out.add("time step and period", {context.scene.time_step, context.scene.heartbeat_period()});
     out.add("blood volume range", {blood_min, blood_max});
@@ -253,7 +255,7 @@ namespace heart::circulation
         out.add("cavity pressure and iterations", {cavity_pressure, double(cavity_iterations)});
         out.add("cavity acceleration history", cavity->history());
       }
-    out.commit();
+    return state;
   }
 
   std::vector<double> CirculationSolver::read_checkpoint(State &c, const RunContext &context)

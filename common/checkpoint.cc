@@ -131,21 +131,17 @@ namespace heart
     : comm(comm)
     , folder(folder)
     , participant(participant)
+    , step_(step)
+    , time(time)
   {
     MPI_Comm_rank(comm, &rank);
     final_name = folder + "/" + file_name(participant, step);
     partial    = final_name + ".partial";
-    if (rank == 0)
-      fs::create_directories(folder);
-    MPI_Barrier(comm);
-    handle = open_file(partial, comm, true);
-    write_attribute(handle, "step", H5T_NATIVE_ULONG, step);
-    write_attribute(handle, "time", H5T_NATIVE_DOUBLE, time);
   }
 
   CheckpointWriter::~CheckpointWriter()
   {
-    if (handle >= 0)
+    if (handle >= 0) // commit() failed half-way
     {
       H5Fclose(handle);
       if (rank == 0)
@@ -155,12 +151,12 @@ namespace heart
 
   void CheckpointWriter::add(const std::string &name, const std::vector<double> &values)
   {
-    write_slab(handle, name, H5T_NATIVE_DOUBLE, values.size(), 0, rank == 0 ? values.size() : 0, values.data());
+    add_slab(name, H5T_NATIVE_DOUBLE, values.size(), false, values.data(), sizeof(double));
   }
 
   void CheckpointWriter::add_bytes(const std::string &name, const void *data, std::size_t bytes)
   {
-    write_slab(handle, name, H5T_NATIVE_UCHAR, bytes, 0, rank == 0 ? bytes : 0, data);
+    add_slab(name, H5T_NATIVE_UCHAR, bytes, false, data, 1);
   }
 
   void CheckpointWriter::add_field(const std::string &name, const std::vector<std::uint64_t> &ids,
@@ -169,18 +165,55 @@ namespace heart
     if (values.size() != ids.size() * components)
       throw RunError("checkpoint field '" + name + "': " + std::to_string(values.size()) + " values for " +
                      std::to_string(ids.size()) + " ids of " + std::to_string(components) + " components");
-    unsigned long long mine = ids.size(), before = 0, total = 0;
-    MPI_Exscan(&mine, &before, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm);
-    MPI_Allreduce(&mine, &total, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm);
-    if (rank == 0)
-      before = 0;
-    write_slab(handle, name + ".ids", H5T_NATIVE_UINT64, total, before, mine, ids.data());
-    write_slab(handle, name, H5T_NATIVE_DOUBLE, total * components, before * components, mine * components,
-               values.data());
+    add_slab(name + ".ids", H5T_NATIVE_UINT64, ids.size(), true, ids.data(), sizeof(std::uint64_t));
+    add_slab(name, H5T_NATIVE_DOUBLE, values.size(), true, values.data(), sizeof(double));
   }
 
-  void CheckpointWriter::commit()
+  void CheckpointWriter::add_slab(const std::string &name, long long type, std::uint64_t count, bool distributed,
+                                  const void *data, std::size_t element_size)
   {
+    // Values every rank holds are written by the root; the ranks' parts of a field get their
+    // offsets at commit(), in one reduction for all fields.
+    if (!distributed && rank != 0)
+      slabs.push_back({name, type, count, 0, 0, {}, false});
+    else
+    {
+      const auto *first = static_cast<const unsigned char *>(data);
+      slabs.push_back(
+        {name, type, count, 0, count, std::vector<unsigned char>(first, first + count * element_size), distributed});
+    }
+  }
+
+  void CheckpointWriter::place_distributed_slabs()
+  {
+    std::vector<unsigned long long> mine, before, total;
+    for (const Slab &s : slabs)
+      if (s.distributed)
+        mine.push_back(s.count);
+    before.assign(mine.size(), 0);
+    total.assign(mine.size(), 0);
+    MPI_Exscan(mine.data(), before.data(), int(mine.size()), MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm);
+    MPI_Allreduce(mine.data(), total.data(), int(mine.size()), MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm);
+    std::size_t k = 0;
+    for (Slab &s : slabs)
+      if (s.distributed)
+      {
+        s.offset = rank == 0 ? 0 : before[k];
+        s.total  = total[k++];
+      }
+  }
+
+  void CheckpointWriter::commit(bool remove_older)
+  {
+    if (rank == 0)
+      fs::create_directories(folder);
+    MPI_Barrier(comm);
+    place_distributed_slabs();
+    handle = open_file(partial, comm, true);
+    write_attribute(handle, "step", H5T_NATIVE_ULONG, step_);
+    write_attribute(handle, "time", H5T_NATIVE_DOUBLE, time);
+    for (const Slab &s : slabs)
+      write_slab(handle, s.name, s.type, s.total, s.offset, s.count, s.data.data());
     H5Fflush(handle, H5F_SCOPE_GLOBAL);
     H5Fclose(handle);
     handle = -1;
@@ -189,13 +222,41 @@ namespace heart
     {
       fs::rename(partial, final_name);
       auto steps = complete_steps(folder, participant);
-      while (steps.size() > 2)
+      while (remove_older && steps.size() > 2)
       {
         fs::remove(steps.begin()->second);
         steps.erase(steps.begin());
       }
     }
     MPI_Barrier(comm);
+    committed_ = true;
+  }
+
+  void HeldCheckpoints::end_of_step(std::unique_ptr<CheckpointWriter> state, bool due)
+  {
+    if (due)
+      state->commit();
+    older = std::move(newer);
+    newer = std::move(state);
+  }
+
+  std::vector<unsigned long> HeldCheckpoints::write_at_failure()
+  {
+    std::vector<unsigned long> written;
+    for (CheckpointWriter *state : {older.get(), newer.get()})
+      if (state && !state->committed())
+      {
+        state->commit(false);
+        written.push_back(state->step());
+      }
+    return written;
+  }
+
+  void remove_checkpoints_after(const std::string &folder, const std::string &participant, unsigned long step)
+  {
+    for (const auto &[s, path] : complete_steps(folder, participant))
+      if (s > step)
+        fs::remove(path);
   }
 
   std::optional<unsigned long> CheckpointReader::last_common_step(const std::string              &folder,

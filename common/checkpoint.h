@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <cstring>
+#include <memory>
 #include <optional>
 #include <string>
 #include <type_traits>
@@ -14,14 +15,15 @@ namespace heart
   /// The state of one program at the end of one time step, written so that a run can be
   /// continued from it (docs/reliability.md). One HDF5 file per program and step,
   /// <output>/checkpoint/<participant>.step<n>.h5, written collectively by the program's ranks.
-  /// It is written under a temporary name and renamed when complete: a run that dies while
-  /// writing leaves the previous checkpoint as the last complete one. The two newest are kept.
+  /// The datasets are gathered in memory and written by commit(), under a temporary name that
+  /// is renamed when complete: a run that dies while writing leaves the previous checkpoint as
+  /// the last complete one.
   class CheckpointWriter
   {
   public:
     CheckpointWriter(MPI_Comm comm, const std::string &folder, const std::string &participant,
                      unsigned long step, double time);
-    /// Without commit() the partial file is removed.
+    /// A commit() that failed half-way leaves no partial file.
     ~CheckpointWriter();
     CheckpointWriter(const CheckpointWriter &) = delete;
     CheckpointWriter &operator=(const CheckpointWriter &) = delete;
@@ -40,17 +42,61 @@ namespace heart
     /// `components` values each. Any rank count can read it back.
     void add_field(const std::string &name, const std::vector<std::uint64_t> &ids,
                    const std::vector<double> &values, unsigned int components);
-    /// Closes the file and makes it the newest complete checkpoint (collective).
-    void commit();
+    /// Writes the file and makes it the newest complete checkpoint (collective); with
+    /// `remove_older`, only the two newest of the participant are kept.
+    void commit(bool remove_older = true);
+
+    unsigned long step() const { return step_; }
+    bool          committed() const { return committed_; }
 
   private:
+    /// This rank's `count` elements at `offset` of a dataset of `total`.
+    struct Slab
+    {
+      std::string                name;
+      long long                  type; // hid_t
+      std::uint64_t              total, offset, count;
+      std::vector<unsigned char> data;
+      bool                       distributed; ///< a field, each rank its part
+    };
     void add_bytes(const std::string &name, const void *data, std::size_t bytes);
+    /// `count` elements: this rank's part of a distributed dataset, or all of one every rank
+    /// holds alike.
+    void add_slab(const std::string &name, long long type, std::uint64_t count, bool distributed, const void *data,
+                  std::size_t element_size);
+    /// The offsets and totals of the distributed datasets (collective).
+    void place_distributed_slabs();
 
-    MPI_Comm    comm;
-    int         rank = 0;
-    std::string folder, participant, partial, final_name;
-    long long   handle = -1; // hid_t
+    MPI_Comm          comm;
+    int               rank = 0;
+    std::string       folder, participant, partial, final_name;
+    unsigned long     step_;
+    double            time;
+    std::vector<Slab> slabs;
+    long long         handle    = -1; // hid_t
+    bool              committed_ = false;
   };
+
+  /// A program's state at the end of its last two steps, held in memory. The coupled programs
+  /// of a staggered step are at most one step apart, so when a run fails, every program that
+  /// can writes both, and the run continues from the last step all of them completed rather
+  /// than from the last periodic checkpoint.
+  class HeldCheckpoints
+  {
+  public:
+    /// The state at the end of a step; committed at once when `due` (Output/Checkpoint every).
+    void end_of_step(std::unique_ptr<CheckpointWriter> state, bool due);
+    /// Commits the held states not yet on disk, keeping the older checkpoints (collective):
+    /// the older of the two may be the one a partner a step behind needs. Returns their steps.
+    std::vector<unsigned long> write_at_failure();
+
+  private:
+    std::unique_ptr<CheckpointWriter> older, newer;
+  };
+
+  /// Removes the participant's checkpoints after `step` (a restart from `step` makes them
+  /// stale: a failed run's own, one step ahead of a partner's).
+  void remove_checkpoints_after(const std::string &folder, const std::string &participant, unsigned long step);
 
   class CheckpointReader
   {

@@ -7,10 +7,12 @@
 
 #include <deal.II/base/mpi.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <thread>
 
 namespace heart
 {
@@ -21,6 +23,48 @@ namespace heart
     void failed_timers(Logger &logger, const Timers &timers)
     {
       logger.block("this rank's timers up to the failure:" + timers.table(MPI_COMM_SELF));
+    }
+
+    /// Whether every rank of `failures` (the program's own, duplicated: independent of what
+    /// the others were doing on the program's communicator) gets here within `seconds`.
+    bool every_rank_failed(MPI_Comm failures, double seconds)
+    {
+      MPI_Request request;
+      MPI_Ibarrier(failures, &request);
+      const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+      for (int done = 0;; std::this_thread::sleep_for(std::chrono::milliseconds(5)))
+      {
+        MPI_Test(&request, &done, MPI_STATUS_IGNORE);
+        if (done)
+          return true;
+        if (std::chrono::steady_clock::now() > until)
+          return false;
+      }
+    }
+
+    /// The failure hook: the end-of-step states the program holds go to disk when all its
+    /// ranks stopped together (a collective write needs them all); a rank that failed alone
+    /// leaves the last periodic checkpoint as the one to continue from.
+    void write_failure_checkpoints(RunContext &context, MPI_Comm failures)
+    {
+      try
+        {
+          if (!every_rank_failed(failures, context.scene.failure_grace))
+            {
+              context.logger.warning("no checkpoint at the failure: not every rank of " + context.program +
+                                     " stopped within the failure grace");
+              return;
+            }
+          Timers::Scope                    scope(context.timers.section("checkpoint"));
+          const std::vector<unsigned long> steps = context.held_checkpoints.write_at_failure();
+          for (const unsigned long step : steps)
+            context.logger.info("checkpoint at the failure: the state at the end of step " + std::to_string(step) +
+                                " (" + checkpoint_folder(context.output_dir) + ")");
+        }
+      catch (const std::exception &e)
+        {
+          context.logger.error(std::string("no checkpoint at the failure: ") + e.what());
+        }
     }
 
     const Participant &describe(const Program &program)
@@ -180,11 +224,18 @@ namespace heart
       coupling::set_failure_grace(scene.failure_grace);
       logger.set_all_ranks(scene.log_all_ranks);
       Timers     timers;
-      RunContext context{job.own, scene, logger, timers, out, me.executable, me.name, std::nullopt};
+      RunContext context{job.own, scene, logger, timers, out, me.executable, me.name, std::nullopt, {}};
+      MPI_Comm   failures;
+      MPI_Comm_dup(job.own, &failures);
+      coupling::set_failure_hook([&context, failures] { write_failure_checkpoints(context, failures); });
       try
         {
           if (restart)
-            context.restart_step = last_checkpoint(scene, out);
+            {
+              context.restart_step = last_checkpoint(scene, out);
+              if (rank == 0)
+                remove_checkpoints_after(checkpoint_folder(out), me.name, *context.restart_step);
+            }
           prepare_output(out, job.own);
           logger.open_file(out + "/logs");
           if (rank == 0)
@@ -220,12 +271,28 @@ namespace heart
           coupling::fail_job(coupling::exit_run_failure, me.executable, e.what());
           return coupling::exit_run_failure;
         }
+      coupling::set_failure_hook({});
+      MPI_Comm_free(&failures);
       logger.block(timers.table(job.own));
       if (rank == 0)
         write_status(status, "done", "");
       return 0;
     }
   } // namespace
+
+  std::unique_ptr<CheckpointWriter> RunContext::checkpoint_writer(unsigned long step) const
+  {
+    return std::make_unique<CheckpointWriter>(comm, checkpoint_folder(output_dir), participant, step,
+                                              step * scene.time_step);
+  }
+
+  bool RunContext::end_of_step(unsigned long step, std::unique_ptr<CheckpointWriter> state, bool last)
+  {
+    Timers::Scope scope(timers.section("checkpoint"));
+    const bool    due = checkpoint_due(step, last);
+    held_checkpoints.end_of_step(std::move(state), due);
+    return due;
+  }
 
   coupling::CouplingSettings RunContext::coupling_settings() const
   {

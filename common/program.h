@@ -1,5 +1,6 @@
 #pragma once
 
+#include "checkpoint.h"
 #include "coupling.h"
 #include "implicit_coupling.h"
 #include "logger.h"
@@ -29,11 +30,19 @@ namespace heart
     /// With --restart: the step of the checkpoints to continue from.
     std::optional<unsigned long> restart_step;
 
+    /// The program's state at the end of its last two steps, which a failure writes.
+    HeldCheckpoints held_checkpoints;
+
     /// Whether a checkpoint is due after `step` (Output/Checkpoint every, and the last step).
     bool checkpoint_due(unsigned long step, bool last) const
     {
       return last || (scene.checkpoint_every > 0 && step > 0 && step % scene.checkpoint_every == 0);
     }
+    /// A writer for the state at the end of `step` (into <output>/checkpoint).
+    std::unique_ptr<CheckpointWriter> checkpoint_writer(unsigned long step) const;
+    /// The state at the end of `step`: written now if a checkpoint is due (returns true), and
+    /// held in memory for a failure of the next steps either way.
+    bool end_of_step(unsigned long step, std::unique_ptr<CheckpointWriter> state, bool last);
 
     /// Settings for this program's coupling::Coupling, from the scene.
     coupling::CouplingSettings coupling_settings() const;

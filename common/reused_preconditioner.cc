@@ -19,16 +19,16 @@ namespace heart
     return ksp;
   }
 
-  unsigned int ReusedPreconditioner::solve(KSP ksp, Mat matrix, const dealii::PETScWrappers::MPI::Vector &b,
+  unsigned int ReusedPreconditioner::solve(KSP &ksp, Mat matrix, const dealii::PETScWrappers::MPI::Vector &b,
                                            dealii::PETScWrappers::MPI::Vector &x, double tolerance, bool rebuild,
-                                           const std::function<void()> &before_first_setup)
+                                           const std::function<void(bool first)> &before_setup)
   {
     auto attempt = [&](bool fresh) {
       const bool reuse = n_setups > 0 && !fresh;
       check_petsc(KSPSetOperators(ksp, matrix, matrix), "KSPSetOperators");
       check_petsc(KSPSetReusePreconditioner(ksp, reuse ? PETSC_TRUE : PETSC_FALSE), "KSPSetReusePreconditioner");
-      if (n_setups == 0 && before_first_setup)
-        before_first_setup();
+      if (!reuse && before_setup)
+        before_setup(n_setups == 0);
       n_setups += !reuse;
       check_petsc(KSPSetTolerances(ksp, tolerance, 1e-300, PETSC_DEFAULT, reuse ? 200 : 1000), "KSPSetTolerances");
       check_petsc(KSPSolve(ksp, b, x), "KSPSolve");

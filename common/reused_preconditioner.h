@@ -25,11 +25,12 @@ namespace heart
     /// `what` names the solver in the error of a solve that does not converge.
     explicit ReusedPreconditioner(const std::string &what) : what(what) {}
     /// A solve that still fails throws a RunError with the reason, the iterations and the
-    /// residual. `before_first_setup` (if any) runs once, before the first build. Returns the
+    /// residual. `before_setup` (if any) runs before every build, told whether it is the
+    /// first; it may replace `ksp` by a new one with the same operators. Returns the
     /// iterations.
-    unsigned int solve(KSP ksp, Mat matrix, const dealii::PETScWrappers::MPI::Vector &b,
+    unsigned int solve(KSP &ksp, Mat matrix, const dealii::PETScWrappers::MPI::Vector &b,
                        dealii::PETScWrappers::MPI::Vector &x, double relative_tolerance, bool rebuild,
-                       const std::function<void()> &before_first_setup = {});
+                       const std::function<void(bool first)> &before_setup = {});
     unsigned int setups() const { return n_setups; }
 
   private:

@@ -89,8 +89,10 @@ namespace heart
     }
   } // namespace
 
-  std::vector<std::uint64_t> SimplexSpace::owned_node_ids() const
+  const std::vector<std::uint64_t> &SimplexSpace::owned_node_ids() const
   {
+    if (!node_ids.empty() || owned_dofs.n_elements() == 0)
+      return node_ids;
     if (element.degree > 2)
       throw RunError("SimplexSpace::owned_node_ids: P" + std::to_string(element.degree) +
                      " has DoFs inside faces; only P1 and P2 are named");
@@ -127,15 +129,20 @@ namespace heart
     }
     if (std::count(ids.begin(), ids.end(), none) > 0)
       throw RunError("SimplexSpace::owned_node_ids: an owned DoF lies on no owned cell");
-    return ids;
+    node_ids = std::move(ids);
+    return node_ids;
   }
 
   void SimplexSpace::save(CheckpointWriter &out, const std::string &name,
                           const dealii::PETScWrappers::MPI::Vector &v) const
   {
-    std::vector<double> values(owned_dofs.n_elements());
-    for (std::size_t i = 0; i < values.size(); ++i)
-      values[i] = v(owned_dofs.nth_index_in_set(i));
+    // A PETSc vector's local array holds its owned entries in the order of owned() (one
+    // contiguous range): copied at once, as every step's state is held.
+    const PetscScalar *entries;
+    if (VecGetArrayRead(static_cast<const Vec &>(v), &entries) != 0)
+      throw RunError("checkpoint: cannot read the vector '" + name + "'");
+    const std::vector<double> values(entries, entries + owned_dofs.n_elements());
+    VecRestoreArrayRead(static_cast<const Vec &>(v), &entries);
     out.add_field(name, owned_node_ids(), values, 1);
   }
 

@@ -85,8 +85,9 @@ namespace heart
     /// For every owned DoF (in the order of owned()), an id that does not depend on the
     /// partition: from the serial mesh's vertices it lies on (a vertex, or an edge's two ends for
     /// P2) and its place among that entity's DoFs. A checkpoint stores fields by these ids, so
-    /// that a run can continue on another rank count.
-    std::vector<std::uint64_t> owned_node_ids() const;
+    /// that a run can continue on another rank count. Computed once (every step's state is
+    /// held for a checkpoint at a failure).
+    const std::vector<std::uint64_t> &owned_node_ids() const;
     /// An owned vector of this space into a checkpoint by owned_node_ids(), and back.
     void save(CheckpointWriter &out, const std::string &name, const dealii::PETScWrappers::MPI::Vector &v) const;
     void restore(const CheckpointReader &in, const std::string &name, dealii::PETScWrappers::MPI::Vector &v) const;
@@ -126,5 +127,6 @@ namespace heart
     dealii::DoFHandler<3>  handler;
     dealii::IndexSet       owned_dofs, relevant_dofs;
     std::vector<dealii::types::global_dof_index> relevant_list; ///< relevant_dofs, expanded
+    mutable std::vector<std::uint64_t>           node_ids;      ///< owned_node_ids(), once computed
   };
 } // namespace heart

@@ -26,6 +26,15 @@ namespace heart::coupling
     std::string          wait_file;
     long                 step_now = -1;
     double               grace    = 2.0;
+    std::function<void()> failure_hook;
+
+    void run_failure_hook()
+    {
+      std::function<void()> hook;
+      std::swap(hook, failure_hook); // once
+      if (hook)
+        hook();
+    }
     std::string          program_name;
     char                 sigterm_message[256];
     char                 sigterm_status[512];
@@ -227,6 +236,11 @@ namespace heart::coupling
       std::remove(wait_file.c_str());
   }
 
+  void set_failure_hook(std::function<void()> hook)
+  {
+    failure_hook = std::move(hook);
+  }
+
   void set_failure_grace(double seconds)
   {
     grace = seconds;
@@ -238,7 +252,10 @@ namespace heart::coupling
     const int  rank = job ? job->own_rank() : 0;
     write_status("failed", message);
     if (!job || job->world_size == 1)
+    {
+      run_failure_hook();
       return;
+    }
 
     // code | participant (rank, step): message
     const std::string notice = std::to_string(int(code)) + "|" + where(program, rank) + "|" + message;
@@ -250,6 +267,9 @@ namespace heart::coupling
           MPI_Isend(notice.data(), int(notice.size()), MPI_CHAR, r, failure_tag, MPI_COMM_WORLD,
                     &sent.back());
         }
+    // The partners have the notice: the hook's writing overlaps theirs, and the grace after
+    // it is theirs.
+    run_failure_hook();
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(grace);
     while (std::chrono::steady_clock::now() < until)
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -278,6 +298,7 @@ namespace heart::coupling
     const std::string text = "stopping: " + who + " failed: " + why;
     std::cerr << "[" << program_name << " " << job.own_rank() << "] " << text << std::endl;
     write_status("stopped", text);
+    run_failure_hook();
     // The failing process aborts the job after its grace period; this is the fallback.
     std::this_thread::sleep_for(std::chrono::duration<double>(grace + 2.0));
     MPI_Abort(MPI_COMM_WORLD, code);

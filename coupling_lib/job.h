@@ -2,6 +2,7 @@
 
 #include <mpi.h>
 
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -89,13 +90,17 @@ namespace heart::coupling
   /// Seconds a failing process waits after telling the others, so they can print why
   /// they stop, before it aborts the whole job.
   void set_failure_grace(double seconds);
+  /// What this process still writes when the launch ends by a failure, its own or a
+  /// partner's (the program's checkpoint at the failure): run once, after the failure notices
+  /// went out and before the grace period. Empty: nothing.
+  void set_failure_hook(std::function<void()> hook);
 
   /// Ends the whole launch because this process failed: tells every other process (who,
-  /// rank, step, why), waits the grace period, then MPI_Abort. Returns only when this
+  /// rank, step, why), runs the failure hook, waits the grace period, then MPI_Abort. Returns only when this
   /// process runs alone (world of one), so the caller can exit with `code`.
   void fail_job(ExitCode code, const std::string &program, const std::string &message);
 
   /// Called while waiting: if another process reported a failure, prints who failed,
-  /// writes this process's status, and stops (does not return).
+  /// writes this process's status, runs the failure hook, and stops (does not return).
   void stop_if_partner_failed();
 } // namespace heart::coupling

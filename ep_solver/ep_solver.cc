@@ -348,8 +348,9 @@ namespace heart::ep
     void open_tables(const RunContext &context, bool with_force, const CheckpointReader *restart,
                      TissueOutputs &out) const;
     /// Every state the time loop continues from after `step`, and the output positions.
-    void write_checkpoint(const RunContext &context, long step, const Monodomain &model, const ForceGeneration *force,
-                          const ActivationMap &map, TissueOutputs &out) const;
+    std::unique_ptr<CheckpointWriter> checkpoint(const RunContext &context, long step, const Monodomain &model,
+                                                 const ForceGeneration *force, const ActivationMap &map,
+                                                 const TissueOutputs &out) const;
     void read_checkpoint(const RunContext &context, const CheckpointReader &in, Monodomain &model,
                          ForceGeneration *force, ActivationMap &map, TissueOutputs &out) const;
     /// V, Ca_i (and T_act, SL) at time t as the next file of the series.
@@ -568,12 +569,13 @@ namespace heart::ep
     out.traces = open_csv(context.output_dir, "probes.csv", columns, restart);
   }
 
-  void EpSolver::write_checkpoint(const RunContext &context, long step, const Monodomain &model,
-                                  const ForceGeneration *force, const ActivationMap &map, TissueOutputs &out) const
+  std::unique_ptr<CheckpointWriter> EpSolver::checkpoint(const RunContext &context, long step, const Monodomain &model,
+                                                        const ForceGeneration *force, const ActivationMap &map,
+                                                        const TissueOutputs &out) const
   {
-    Timers::Scope    scope(context.timers.section("checkpoint"));
-    CheckpointWriter file(context.comm, checkpoint_folder(context.output_dir), context.participant, step,
-                          step * context.scene.time_step);
+    Timers::Scope     scope(context.timers.section("checkpoint"));
+    auto              state = context.checkpoint_writer(step);
+    CheckpointWriter &file  = *state;
     model.save(file);
     std::vector<double> times(2 * map.activation_times().size());
     for (std::size_t i = 0; i < map.activation_times().size(); ++i)
@@ -588,7 +590,7 @@ namespace heart::ep
       out.series->save(file);
     save_csv_size(file, "force.csv", out.force_trace.get());
     save_csv_size(file, "probes.csv", out.traces.get());
-    file.commit();
+    return state;
   }
 
   void EpSolver::read_checkpoint(const RunContext &context, const CheckpointReader &in, Monodomain &model,
@@ -719,8 +721,7 @@ namespace heart::ep
           }
         if (step % context.scene.output_every == 0)
           write_output(step * dt, model, force.get(), out, context.comm);
-        if (context.checkpoint_due(step, step == n_steps))
-          write_checkpoint(context, step, model, force.get(), map, out);
+        context.end_of_step(step, checkpoint(context, step, model, force.get(), map, out), step == n_steps);
         progress->update(step, step * dt);
       }
     write_maps(context, model, map, n_steps * dt);

@@ -105,7 +105,7 @@ namespace heart::ep
     void save(CheckpointWriter &out) const;
     void restore(const CheckpointReader &in);
     /// Ids of the owned nodes, in the order of potential(), that do not depend on the partition.
-    std::vector<std::uint64_t> node_ids() const { return space->owned_node_ids(); }
+    const std::vector<std::uint64_t> &node_ids() const { return space->owned_node_ids(); }
 
     /// Geometric feedback from a displacement field d (P1, of a case mesh), 3 values per entry
     /// of local_vertices(): F = I + ∇d and J = det F per cell replace the uniform F; the

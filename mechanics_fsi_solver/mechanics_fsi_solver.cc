@@ -493,7 +493,9 @@ namespace heart::mechanics
       std::unique_ptr<ShorteningRecord> shortening;
       unsigned long                     newton = 0, coupling_iterations = 0;
     };
-    void write_checkpoint(const RunContext &context, long step, SolidDriver &driver, DynamicsOutputs &outputs) const;
+    /// The state at the end of `step`, for RunContext::end_of_step.
+    std::unique_ptr<CheckpointWriter> checkpoint(const RunContext &context, long step, SolidDriver &driver,
+                                                 DynamicsOutputs &outputs) const;
     /// One time step's solve: under the current loads, or iterated with circulation_solver on
     /// the cavity pressure. Returns the Newton iterations; `iterations` gets the coupling's.
     unsigned int solve_step(SolidMechanics &solid, SolidDriver &driver, CavityLink *circulation, long step,
@@ -556,19 +558,19 @@ namespace heart::mechanics
     return open_csv(context.output_dir, "dynamics.csv", columns, restart);
   }
 
-  void MechanicsFsiSolver::write_checkpoint(const RunContext &context, long step, SolidDriver &driver,
-                                            DynamicsOutputs &outputs) const
+  std::unique_ptr<CheckpointWriter> MechanicsFsiSolver::checkpoint(const RunContext &context, long step,
+                                                                  SolidDriver &driver, DynamicsOutputs &outputs) const
   {
-    Timers::Scope    scope(context.timers.section("checkpoint"));
-    CheckpointWriter out(context.comm, checkpoint_folder(context.output_dir), context.participant, step,
-                         step * context.scene.time_step);
+    Timers::Scope     scope(context.timers.section("checkpoint"));
+    auto              state = context.checkpoint_writer(step);
+    CheckpointWriter &out   = *state;
     driver.save(out);
     outputs.series->save(out);
     if (outputs.shortening)
       outputs.shortening->save(out);
     save_csv_size(out, "dynamics.csv", outputs.csv.get());
     out.add("iteration counts", {double(outputs.newton), double(outputs.coupling_iterations)});
-    out.commit();
+    return state;
   }
 
   SolidCase MechanicsFsiSolver::read_case() const
@@ -792,8 +794,7 @@ namespace heart::mechanics
         output(t, step / context.scene.output_every);
       if (outputs.shortening)
         outputs.shortening->add(t, volume, moved[unsigned(apex)], solid.base_point(origin));
-      if (context.checkpoint_due(step, step == n_steps))
-        write_checkpoint(context, step, driver, outputs);
+      context.end_of_step(step, checkpoint(context, step, driver, outputs), step == n_steps);
       progress->update(step, t);
     }
     if (outputs.shortening)

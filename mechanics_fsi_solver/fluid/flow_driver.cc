@@ -103,8 +103,8 @@ namespace heart::mechanics
       fluid.accept_step();
       if (step % context.scene.output_every == 0)
         write_fields(t, unsigned(step / context.scene.output_every));
-      if (context.checkpoint_due(step, step == n))
-        write_checkpoint(step);
+      // A written checkpoint is continued with a fresh preconditioner: so is this run.
+      fresh_preconditioner = context.end_of_step(step, checkpoint(step), step == n);
       progress->update(step, t);
     }
     progress->finish("done");
@@ -112,11 +112,11 @@ namespace heart::mechanics
       summarise(summary, n);
   }
 
-  void FlowDriver::write_checkpoint(long step)
+  std::unique_ptr<CheckpointWriter> FlowDriver::checkpoint(long step)
   {
-    Timers::Scope    scope(context.timers.section("checkpoint"));
-    CheckpointWriter out(context.comm, checkpoint_folder(context.output_dir), context.participant, step,
-                         step * context.scene.time_step);
+    Timers::Scope     scope(context.timers.section("checkpoint"));
+    auto              state = context.checkpoint_writer(step);
+    CheckpointWriter &out   = *state;
     fluid.save(out);
     if (valves)
       valves->save(out);
@@ -127,8 +127,7 @@ namespace heart::mechanics
     counts.save(out, "fluid counts", linear.n_preconditioner_setups());
     out.add("fluid run figures", {largest_error, largest_l2, outflow_volume});
     out.add("fluid last row", last_row);
-    out.commit();
-    fresh_preconditioner = true;
+    return state;
   }
 
   long FlowDriver::read_checkpoint()

@@ -169,16 +169,20 @@ namespace heart::mechanics
     // d_ALE^n at every cell's vertices, named by the mesh vertex (a vertex of several cells
     // comes once per cell, with the same value): ale_solver's lifting, from which the next
     // step's u_ALE is taken.
-    std::vector<std::uint64_t> vertex_ids;
-    std::vector<double>        d;
-    for (unsigned int k = 0; k < cells.size(); ++k)
-      for (unsigned int v = 0; v < 4; ++v)
-      {
-        vertex_ids.push_back(space.mesh().cell_vertices(cells[k]->id().get_coarse_cell_id())[v]);
-        for (unsigned int c = 0; c < 3; ++c)
-          d.push_back(displacement[4 * k + v][c]);
-      }
-    out.add_field("fluid d_ALE", vertex_ids, d, 3);
+    std::vector<double> d;
+    d.reserve(3 * displacement.size());
+    for (const auto &x : displacement)
+      d.insert(d.end(), {x[0], x[1], x[2]});
+    out.add_field("fluid d_ALE", cell_vertex_ids(), d, 3);
+  }
+
+  const std::vector<std::uint64_t> &FluidDynamics::cell_vertex_ids() const
+  {
+    if (vertex_ids.empty())
+      for (unsigned int k = 0; k < cells.size(); ++k)
+        for (unsigned int v = 0; v < 4; ++v)
+          vertex_ids.push_back(space.mesh().cell_vertices(cells[k]->id().get_coarse_cell_id())[v]);
+    return vertex_ids;
   }
 
   void FluidDynamics::restore(const CheckpointReader &in, double t)
@@ -190,11 +194,7 @@ namespace heart::mechanics
     time = t;
     if (p.mesh_motion.empty())
     {
-      std::vector<std::uint64_t> vertex_ids;
-      for (unsigned int k = 0; k < cells.size(); ++k)
-        for (unsigned int v = 0; v < 4; ++v)
-          vertex_ids.push_back(space.mesh().cell_vertices(cells[k]->id().get_coarse_cell_id())[v]);
-      const std::vector<double> d = in.get_field("fluid d_ALE", vertex_ids, 3);
+      const std::vector<double> d = in.get_field("fluid d_ALE", cell_vertex_ids(), 3);
       for (std::size_t i = 0; i < displacement.size(); ++i)
         for (unsigned int c = 0; c < 3; ++c)
           displacement[i][c] = d[3 * i + c];

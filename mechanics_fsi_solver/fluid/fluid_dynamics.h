@@ -153,6 +153,9 @@ namespace heart::mechanics
     std::vector<unsigned int>                    positions; ///< the same, within the relevant set
     std::vector<std::array<dealii::Point<3>, 4>> reference; ///< each cell's reference vertices
     std::vector<dealii::DoFHandler<3>::active_cell_iterator> cells;
+    /// The serial mesh's vertex of each cell vertex (4k + v), for the checkpoint's d_ALE.
+    const std::vector<std::uint64_t> &cell_vertex_ids() const;
+    mutable std::vector<std::uint64_t> vertex_ids;
     std::vector<Face>                            faces;     ///< boundary faces with a tagged id
     std::vector<PetscInt>                        dirichlet;
     /// Owned Dirichlet DoFs: (DoF, component, reference position, is a wall).

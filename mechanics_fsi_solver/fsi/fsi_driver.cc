@@ -103,8 +103,8 @@ namespace heart::mechanics
       write_row(t, newton_here, unsigned(gmres), std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
       if (step % context.scene.output_every == 0)
         write_fields(t, unsigned(step / context.scene.output_every));
-      if (context.checkpoint_due(step, step == n_steps))
-        write_checkpoint(step);
+      // A written checkpoint is continued with a fresh preconditioner: so is this run.
+      fresh_preconditioner = context.end_of_step(step, checkpoint(step), step == n_steps);
       progress->update(step, t);
     }
     summarise(summary, n_steps);
@@ -149,11 +149,11 @@ namespace heart::mechanics
     return {record.iterations(), gmres};
   }
 
-  void FsiDriver::write_checkpoint(long step)
+  std::unique_ptr<CheckpointWriter> FsiDriver::checkpoint(long step)
   {
-    Timers::Scope    scope(context.timers.section("checkpoint"));
-    CheckpointWriter out(context.comm, checkpoint_folder(context.output_dir), context.participant, step,
-                         step * context.scene.time_step);
+    Timers::Scope     scope(context.timers.section("checkpoint"));
+    auto              state = context.checkpoint_writer(step);
+    CheckpointWriter &out   = *state;
     fluid.save(out);
     solid.save(out);
     if (valves)
@@ -170,8 +170,7 @@ namespace heart::mechanics
     for (const auto &r : radial)
       history.insert(history.end(), r.begin(), r.end());
     out.add("fsi station history", history);
-    out.commit();
-    fresh_preconditioner = true;
+    return state;
   }
 
   long FsiDriver::read_checkpoint()

@@ -22,10 +22,22 @@ namespace heart::mechanics
                                    const std::vector<dealii::Point<3>> &solid_nodes, Coupling coupling,
                                    FluidLinearSolver::VelocityPreconditioner velocity)
     : matrix(matrix)
+    , coupling(coupling)
+    , velocity(velocity)
     , reuse("fsi: GMRES + block preconditioner")
   {
     for (const auto &x : solid_nodes)
       coordinates.insert(coordinates.end(), {x[0], x[1], x[2]});
+    check_petsc(ISCreateStride(comm, sigma.n_fluid_rows(), sigma.first_row(), 1, &fluid_rows), "ISCreateStride");
+    check_petsc(ISCreateStride(comm, sigma.n_solid_rows(), sigma.first_row() + sigma.n_fluid_rows(), 1, &solid_rows),
+                "ISCreateStride");
+    check_petsc(ISSetBlockSize(fluid_rows, 4), "ISSetBlockSize");
+    check_petsc(ISSetBlockSize(solid_rows, 3), "ISSetBlockSize");
+    create_krylov_solver(comm);
+  }
+
+  void FsiLinearSolver::create_krylov_solver(MPI_Comm comm)
+  {
     ksp = right_preconditioned_gmres(comm, "fsi_", matrix.petsc());
     // Deflated GMRES (Erhel, Burrage & Pohl 1996) with PETSc's defaults (restart 30, one
     // deflated eigenvalue per restart). In the left heart's isovolumetric contraction the block
@@ -33,11 +45,6 @@ namespace heart::mechanics
     // needs 100-480 iterations per solve there and DGMRES about 52, as early in the beat
     // (docs/fsi.md).
     check_petsc(KSPSetType(ksp, KSPDGMRES), "KSPSetType");
-    check_petsc(ISCreateStride(comm, sigma.n_fluid_rows(), sigma.first_row(), 1, &fluid_rows), "ISCreateStride");
-    check_petsc(ISCreateStride(comm, sigma.n_solid_rows(), sigma.first_row() + sigma.n_fluid_rows(), 1, &solid_rows),
-                "ISCreateStride");
-    check_petsc(ISSetBlockSize(fluid_rows, 4), "ISSetBlockSize");
-    check_petsc(ISSetBlockSize(solid_rows, 3), "ISSetBlockSize");
     PC pc;
     check_petsc(KSPGetPC(ksp, &pc), "KSPGetPC");
     check_petsc(PCSetType(pc, PCFIELDSPLIT), "PCSetType");
@@ -85,9 +92,21 @@ namespace heart::mechanics
   unsigned int FsiLinearSolver::solve(const dealii::PETScWrappers::MPI::Vector &b, dealii::PETScWrappers::MPI::Vector &x,
                                       double tolerance, bool rebuild)
   {
-    // GAMG builds the rigid-body modes from the coordinates once its block has a matrix (with
-    // 3 DoFs per node): after the split's set-up.
-    return reuse.solve(ksp, matrix.petsc(), b, x, tolerance, rebuild, [this] {
+    return reuse.solve(ksp, matrix.petsc(), b, x, tolerance, rebuild, [this](bool first) {
+      // Every build is made on new PETSc objects. Rebuilt in place, the preconditioner of
+      // the left heart got worse with the run's history: at t = 0.1 s a rebuild needed 220
+      // GMRES iterations per step where new objects on the same matrix need 102, and at
+      // 0.12 s a rebuild did not converge in 1 000 (docs/fsi.md). New objects cost no more
+      // than the rebuild itself.
+      if (!first)
+      {
+        MPI_Comm comm;
+        check_petsc(PetscObjectGetComm(reinterpret_cast<PetscObject>(ksp), &comm), "PetscObjectGetComm");
+        check_petsc(KSPDestroy(&ksp), "KSPDestroy");
+        create_krylov_solver(comm);
+      }
+      // GAMG builds the rigid-body modes from the coordinates once its block has a matrix
+      // (with 3 DoFs per node): after the split's set-up.
       check_petsc(KSPSetUp(ksp), "KSPSetUp");
       check_petsc(PCSetCoordinates(solid_pc, 3, PetscInt(coordinates.size() / 3), coordinates.data()), "PCSetCoordinates");
     });

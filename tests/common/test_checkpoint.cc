@@ -6,7 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <memory>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -140,6 +142,52 @@ namespace
       EXPECT_THROW(in.get_field("V", {10}, 2), heart::RunError);
       EXPECT_THROW(in.get_field("V", {1}, 3), heart::RunError);
     }
+  }
+
+  /// The steps of `participant`'s complete checkpoints in `folder`, in order.
+  std::vector<unsigned long> steps_on_disk(const fs::path &folder, const std::string &participant)
+  {
+    std::vector<unsigned long> steps;
+    const std::string          prefix = participant + ".step";
+    for (const auto &entry : fs::directory_iterator(folder))
+    {
+      const std::string name = entry.path().filename().string();
+      if (name.rfind(prefix, 0) == 0 && entry.path().extension() == ".h5")
+        steps.push_back(std::stoul(name.substr(prefix.size())));
+    }
+    std::sort(steps.begin(), steps.end());
+    return steps;
+  }
+
+  TEST(HeldCheckpoints, AFailureWritesTheLastTwoStepsAndKeepsThePeriodicOnes)
+  {
+    SharedFolder          folder;
+    heart::HeldCheckpoints held;
+    // Steps 1..7 with a checkpoint due every 2 steps: on disk, the two newest periodic ones.
+    for (unsigned long step = 1; step <= 7; ++step)
+    {
+      auto state = std::make_unique<CheckpointWriter>(MPI_COMM_WORLD, folder.path.string(), "ale", step, 0.1 * step);
+      state->add("step", {double(step)});
+      held.end_of_step(std::move(state), step % 2 == 0);
+    }
+    EXPECT_EQ(steps_on_disk(folder.path, "ale"), (std::vector<unsigned long>{4, 6}));
+    // The run fails in step 8: steps 6 (already written) and 7 are held; 7 is added, and the
+    // periodic ones stay for a partner that could write nothing.
+    EXPECT_EQ(held.write_at_failure(), (std::vector<unsigned long>{7}));
+    EXPECT_EQ(steps_on_disk(folder.path, "ale"), (std::vector<unsigned long>{4, 6, 7}));
+    EXPECT_EQ(CheckpointReader(MPI_COMM_WORLD, folder.path, "ale", 7).get("step"), (std::vector<double>{7}));
+    EXPECT_EQ(held.write_at_failure(), (std::vector<unsigned long>{})); // nothing twice
+    // A partner one step behind, with only the periodic step 6: the run continues from 6, and
+    // a restart from there drops the newer one, which the continued run writes again.
+    auto partner = std::make_unique<CheckpointWriter>(MPI_COMM_WORLD, folder.path.string(), "ep", 6, 0.6);
+    partner->commit();
+    EXPECT_EQ(CheckpointReader::last_common_step(folder.path, {"ale", "ep"}), 6ul);
+    int rank;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    if (rank == 0)
+      heart::remove_checkpoints_after(folder.path, "ale", 6);
+    MPI_Barrier(MPI_COMM_WORLD);
+    EXPECT_EQ(steps_on_disk(folder.path, "ale"), (std::vector<unsigned long>{4, 6}));
   }
 
   TEST(CsvWriter, AContinuedFileDropsTheRowsAfterTheCheckpoint)

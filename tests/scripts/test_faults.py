@@ -2,7 +2,9 @@
 mechanics_fsi_solver, circulation_solver) for six steps, with each program in turn killed,
 failing, hanging or sending a NaN after step 3 (HEART_FAULT). Every case must end every process with a non-zero
 code, the launcher must name the failing program and the reason first, the outputs written
-so far must stay readable, and the run must continue from its last checkpoint (step 2)."""
+so far must stay readable, and the run must continue from its last checkpoint: the newest step
+that all programs completed, written at the failure, when the programs see it, and step 2, the
+periodic one, when one is killed or hangs."""
 
 import csv
 import json
@@ -26,14 +28,20 @@ def short_scene(tmp):
     return scene(tmp, text, "faults.prm")
 
 
+def checkpoint_steps(out, participant):
+    """The steps of a participant's complete checkpoints."""
+    return {int(f.name.split(".step")[1][:9]) for f in (out / "checkpoint").glob(f"{participant}.step*.h5")}
+
+
 class InjectedFaults(unittest.TestCase):
     measured = []
 
     @classmethod
     def tearDownClass(cls):
-        print("\nprogram               fault  exit  first error line                            s after fault")
-        for program, kind, code, first, seconds in cls.measured:
-            print(f"{program:21s} {kind:6s} {code:4d}  {first[:42]:42s}  {seconds:6.2f}")
+        print("\nprogram               fault  exit  first error line                            s after fault"
+              "  restart from")
+        for program, kind, code, first, seconds, *step in cls.measured:
+            print(f"{program:21s} {kind:6s} {code:4d}  {first[:42]:42s}  {seconds:6.2f}  {step[0] if step else ''}")
 
     def inject(self, program, kind):
         with TemporaryFolder() as tmp:
@@ -66,11 +74,22 @@ class InjectedFaults(unittest.TestCase):
                 self.assertRegex(r.stderr, r"channel '\w+' to \w+ \(step 4, iteration \d+\): component \d+"
                                            r"( at the vertex \(.*\) m)? is nan; not sent")
             self.check_outputs(out, path)
-            # The checkpoint of step 2, which every program wrote before the fault, continues the run.
+            # A failure the programs see (a throw, a NaN refused at the send) makes each write
+            # its state at the end of its last two steps: the failing program has finished step
+            # 3; a partner in the middle of step 3 when the notice came has step 2 only. The run
+            # continues from the newest step all of them have. A killed or hung program writes
+            # nothing: the periodic checkpoint of step 2.
+            if kind in ("throw", "nan"):
+                self.assertTrue((out / "checkpoint" / f"{PROGRAMS[program]}.step000000003.h5").is_file(), log[-3000:])
+                self.assertIn("checkpoint at the failure", log)
+            common = set.intersection(*(checkpoint_steps(out, p) for p in PROGRAMS.values()))
+            step = max(common)
+            self.assertEqual(step, 2) if kind in ("kill", "hang") else self.assertIn(step, (2, 3))
+            self.measured[-1] += (step,)
             r = subprocess.run([PYTHON, LAUNCHER, "run", path, "--restart"], cwd=SOURCE, capture_output=True,
                                text=True, timeout=600, env=environment(tmp))
             self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
-            self.assertIn("checkpoint/ep.step000000002.h5", (out / "logs" / "mpirun.log").read_text())
+            self.assertIn(f"checkpoint/ep.step{step:09d}.h5", (out / "logs" / "mpirun.log").read_text())
 
     def check_outputs(self, out, path):
         """What a failed run leaves must stay readable, and no process of it may be left."""
