@@ -12,7 +12,7 @@ heart_gtest(common_tests unit common/test_scene.cc common/test_outputs.cc common
 target_link_libraries(common_tests heart_common)
 
 # Checkpoints on one rank, and a field written by two ranks and read by one.
-add_executable(checkpoint_tests common/test_checkpoint.cc)
+add_executable(checkpoint_tests common/test_checkpoint.cc mpi_gtest_main.cc)
 target_link_libraries(checkpoint_tests heart_common GTest::gtest)
 deal_ii_setup_target(checkpoint_tests)
 gtest_discover_tests(checkpoint_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
@@ -97,3 +97,12 @@ gtest_discover_tests(fluid_element_tests PROPERTIES LABELS unit DISCOVERY_TIMEOU
 # The RIIS valves' opening coefficient and resistive term: plain C++, no mesh solver.
 heart_gtest(valve_tests unit mechanics/test_riis_valves.cc)
 target_link_libraries(valve_tests fluid_valves)
+
+# The valves following the fluid domain's motion, on one rank and on two.
+add_executable(valve_motion_tests mechanics/test_valve_motion.cc mpi_gtest_main.cc)
+target_link_libraries(valve_motion_tests fluid_dynamics GTest::gtest)
+deal_ii_setup_target(valve_motion_tests)
+gtest_discover_tests(valve_motion_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+add_test(NAME valve_motion_two_ranks COMMAND mpirun --oversubscribe -np 2 $<TARGET_FILE:valve_motion_tests>)
+set_tests_properties(valve_motion_two_ranks PROPERTIES LABELS unit
+  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
