@@ -11,14 +11,20 @@ endfunction()
 heart_gtest(common_tests unit common/test_scene.cc common/test_outputs.cc common/test_beat_analysis.cc)
 target_link_libraries(common_tests heart_common)
 
-# Checkpoints on one rank, and a field written by two ranks and read by one.
-add_executable(checkpoint_tests common/test_checkpoint.cc mpi_gtest_main.cc)
-target_link_libraries(checkpoint_tests heart_common GTest::gtest)
-deal_ii_setup_target(checkpoint_tests)
-gtest_discover_tests(checkpoint_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
-add_test(NAME checkpoint_two_ranks COMMAND mpirun --oversubscribe -np 2 $<TARGET_FILE:checkpoint_tests>)
-set_tests_properties(checkpoint_two_ranks PROPERTIES LABELS unit
-  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+# A GoogleTest executable with an MPI main: each case on one rank, and all of them once more on
+# two (ctest <name>_two_ranks).
+function(heart_mpi_gtest name library)
+  add_executable(${name}_tests ${ARGN} mpi_gtest_main.cc)
+  target_link_libraries(${name}_tests ${library} GTest::gtest)
+  deal_ii_setup_target(${name}_tests)
+  gtest_discover_tests(${name}_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  add_test(NAME ${name}_two_ranks COMMAND mpirun --oversubscribe -np 2 $<TARGET_FILE:${name}_tests>)
+  set_tests_properties(${name}_two_ranks PROPERTIES LABELS unit
+    ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+endfunction()
+
+# Checkpoints, and a field written by two ranks and read by one.
+heart_mpi_gtest(checkpoint heart_common common/test_checkpoint.cc)
 
 heart_gtest(circulation_tests unit
   circulation/test_chamber_and_valve.cc
@@ -98,11 +104,5 @@ gtest_discover_tests(fluid_element_tests PROPERTIES LABELS unit DISCOVERY_TIMEOU
 heart_gtest(valve_tests unit mechanics/test_riis_valves.cc)
 target_link_libraries(valve_tests fluid_valves)
 
-# The valves following the fluid domain's motion, on one rank and on two.
-add_executable(valve_motion_tests mechanics/test_valve_motion.cc mpi_gtest_main.cc)
-target_link_libraries(valve_motion_tests fluid_dynamics GTest::gtest)
-deal_ii_setup_target(valve_motion_tests)
-gtest_discover_tests(valve_motion_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
-add_test(NAME valve_motion_two_ranks COMMAND mpirun --oversubscribe -np 2 $<TARGET_FILE:valve_motion_tests>)
-set_tests_properties(valve_motion_two_ranks PROPERTIES LABELS unit
-  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+# The valves following the fluid domain's motion.
+heart_mpi_gtest(valve_motion fluid_dynamics mechanics/test_valve_motion.cc)
