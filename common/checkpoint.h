@@ -89,6 +89,8 @@ namespace heart
     /// Commits the held states not yet on disk, keeping the older checkpoints (collective):
     /// the older of the two may be the one a partner a step behind needs. Returns their steps.
     std::vector<unsigned long> write_at_failure();
+    /// No step has ended yet (a failure in the set-up).
+    bool empty() const { return !newer; }
 
   private:
     std::unique_ptr<CheckpointWriter> older, newer;

@@ -47,6 +47,8 @@ namespace heart
     /// leaves the last periodic checkpoint as the one to continue from.
     void write_failure_checkpoints(RunContext &context, MPI_Comm failures)
     {
+      if (context.held_checkpoints.empty())
+        return;
       try
         {
           if (!every_rank_failed(failures, context.scene.failure_grace))
