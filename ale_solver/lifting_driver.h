@@ -49,9 +49,9 @@ namespace heart::ale
     NewtonRecord solve_step(long step, double t);
     /// ale.csv, new or continued from `restart`.
     void         open_time_series(const CheckpointReader *restart);
-    /// Everything the time loop continues from after `step`; the next step rebuilds the
-    /// preconditioner, as the first step of a run restarted there does.
-    /// The state at the end of `step`, for RunContext::end_of_step.
+    /// Everything the time loop continues from after `step`, for RunContext::end_of_step; a
+    /// written one makes the next step rebuild the preconditioner, as the first step of a run
+    /// restarted there does.
     std::unique_ptr<CheckpointWriter> checkpoint(long step);
     /// The state of the restart checkpoint; returns its step.
     long         read_checkpoint();

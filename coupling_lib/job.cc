@@ -27,6 +27,12 @@ namespace heart::coupling
     long                 step_now = -1;
     double               grace    = 2.0;
     std::function<void()> failure_hook;
+    std::string          program_name;
+    char                 sigterm_message[256];
+    char                 sigterm_status[512];
+    /// Set once this process has said why it stops; a later SIGTERM from mpirun then
+    /// must not replace that reason.
+    volatile sig_atomic_t reason_given = 0;
 
     void run_failure_hook()
     {
@@ -35,12 +41,6 @@ namespace heart::coupling
       if (hook)
         hook();
     }
-    std::string          program_name;
-    char                 sigterm_message[256];
-    char                 sigterm_status[512];
-    /// Set once this process has said why it stops; a later SIGTERM from mpirun then
-    /// must not replace that reason.
-    volatile sig_atomic_t reason_given = 0;
 
     extern "C" void on_sigterm(int)
     {

@@ -96,8 +96,7 @@ namespace heart::mechanics
       // Every build is made on new PETSc objects. Rebuilt in place, the preconditioner of
       // the left heart got worse with the run's history: at t = 0.1 s a rebuild needed 220
       // GMRES iterations per step where new objects on the same matrix need 102, and at
-      // 0.12 s a rebuild did not converge in 1 000 (docs/fsi.md). New objects cost no more
-      // than the rebuild itself.
+      // 0.12 s a rebuild did not converge in 1 000 (docs/fsi.md).
       if (!first)
       {
         MPI_Comm comm;
