@@ -4,6 +4,7 @@
 #include "errors.h"
 
 #include <sstream>
+#include <utility>
 
 namespace heart
 {
@@ -19,16 +20,30 @@ namespace heart
     return ksp;
   }
 
-  unsigned int ReusedPreconditioner::solve(KSP &ksp, Mat matrix, const dealii::PETScWrappers::MPI::Vector &b,
-                                           dealii::PETScWrappers::MPI::Vector &x, double tolerance, bool rebuild,
-                                           const std::function<void(bool first)> &before_setup)
+  ReusedPreconditioner::ReusedPreconditioner(const std::string &what, std::function<KSP()> create)
+    : what(what)
+    , create(std::move(create))
+  {}
+
+  ReusedPreconditioner::~ReusedPreconditioner()
+  {
+    if (ksp)
+      KSPDestroy(&ksp);
+  }
+
+  unsigned int ReusedPreconditioner::solve(Mat matrix, const dealii::PETScWrappers::MPI::Vector &b,
+                                           dealii::PETScWrappers::MPI::Vector &x, double tolerance, bool rebuild)
   {
     auto attempt = [&](bool fresh) {
       const bool reuse = n_setups > 0 && !fresh;
+      if (!reuse)
+      {
+        if (ksp)
+          check_petsc(KSPDestroy(&ksp), "KSPDestroy");
+        ksp = create();
+      }
       check_petsc(KSPSetOperators(ksp, matrix, matrix), "KSPSetOperators");
       check_petsc(KSPSetReusePreconditioner(ksp, reuse ? PETSC_TRUE : PETSC_FALSE), "KSPSetReusePreconditioner");
-      if (!reuse && before_setup)
-        before_setup(n_setups == 0);
       n_setups += !reuse;
       check_petsc(KSPSetTolerances(ksp, tolerance, 1e-300, PETSC_DEFAULT, reuse ? 200 : 1000), "KSPSetTolerances");
       check_petsc(KSPSolve(ksp, b, x), "KSPSolve");

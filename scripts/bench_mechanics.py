@@ -9,12 +9,11 @@ ten minutes on two cores, full adds finer meshes."""
 
 import csv
 import json
-import re
 import sys
 import tempfile
 from pathlib import Path
 
-from bench_support import launch, timer
+from bench_support import launch, scene_with, timer
 
 ROOT = Path(__file__).resolve().parent.parent
 # P1 at 0.8 mm has 7 493 vertices: the size of the issue's speed target (30 s).
@@ -32,13 +31,10 @@ def run(degree, h, root):
                        f"subsection Geometry\n  set Case = land ellipsoid\n  set Case folder = {case}\n"
                        f"  set Mesh size = {h * 1e-3}\nend\n")
     name = f"land_p2_P{degree}_h{h}"
-    text = (ROOT / "configs" / "mechanics_land_p2.prm").read_text()
-    text = re.sub(r"set Name\s*=.*", f"set Name = {name}", text)
-    text = re.sub(r"set Folder\s*=.*", f"set Folder = {case}", text)
-    text = re.sub(r"set Preprocessing scene\s*=.*", f"set Preprocessing scene = {builder}", text)
-    text = re.sub(r"set Element degree\s*=.*", f"set Element degree = {degree}", text)
     # The midline runs 0.1 mm inside the wall, outside the faceted surface of coarse meshes.
-    text = re.sub(r"set Land ellipsoid midline\s*=.*", "set Land ellipsoid midline = false", text)
+    text = scene_with(ROOT / "configs" / "mechanics_land_p2.prm",
+                      {"Name": name, "Folder": case, "Preprocessing scene": builder, "Element degree": degree,
+                       "Land ellipsoid midline": "false"})
     scene = root / f"{name}.prm"
     scene.write_text(text)
     if not launch(scene, root):  # builds the case folder first; the solver's own time is in its log

@@ -20,6 +20,14 @@ def launch(scene, root, extra_environment=None):
     return r.returncode == 0
 
 
+def scene_with(config, values):
+    """The text of a scene file with `set KEY = ...` replaced by values[KEY] wherever KEY is set."""
+    text = Path(config).read_text()
+    for key, value in values.items():
+        text = re.sub(rf"set {re.escape(key)}\s*=.*", f"set {key} = {value}", text)
+    return text
+
+
 def timer(log, section):
     """Largest-rank seconds of a section of the timer table at the end of a program's log (0 if absent)."""
     for line in Path(log).read_text().splitlines():

@@ -56,24 +56,19 @@ namespace heart::mechanics
 
   FluidLinearSolver::FluidLinearSolver(MPI_Comm comm, const CellMatrix &matrix, VelocityPreconditioner velocity)
     : matrix(matrix)
-    , reuse("fluid: GMRES + block preconditioner")
-  {
-    ksp = right_preconditioned_gmres(comm, "fluid_", matrix.petsc());
-    PC pc;
-    check_petsc(KSPGetPC(ksp, &pc), "KSPGetPC");
-    set_up_fluid_preconditioner(pc, "fluid_", velocity);
-    check_petsc(KSPSetFromOptions(ksp), "KSPSetFromOptions");
-  }
-
-  FluidLinearSolver::~FluidLinearSolver()
-  {
-    if (ksp)
-      KSPDestroy(&ksp);
-  }
+    , reuse("fluid: GMRES + block preconditioner", [comm, &matrix, velocity]() {
+      KSP ksp = right_preconditioned_gmres(comm, "fluid_", matrix.petsc());
+      PC  pc;
+      check_petsc(KSPGetPC(ksp, &pc), "KSPGetPC");
+      set_up_fluid_preconditioner(pc, "fluid_", velocity);
+      check_petsc(KSPSetFromOptions(ksp), "KSPSetFromOptions");
+      return ksp;
+    })
+  {}
 
   unsigned int FluidLinearSolver::solve(const dealii::PETScWrappers::MPI::Vector &b,
                                         dealii::PETScWrappers::MPI::Vector &x, double tolerance, bool rebuild)
   {
-    return reuse.solve(ksp, matrix.petsc(), b, x, tolerance, rebuild);
+    return reuse.solve(matrix.petsc(), b, x, tolerance, rebuild);
   }
 } // namespace heart::mechanics

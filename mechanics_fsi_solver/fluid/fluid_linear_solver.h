@@ -30,9 +30,6 @@ namespace heart::mechanics
       amg
     };
     FluidLinearSolver(MPI_Comm comm, const CellMatrix &matrix, VelocityPreconditioner velocity);
-    ~FluidLinearSolver();
-    FluidLinearSolver(const FluidLinearSolver &) = delete;
-    FluidLinearSolver &operator=(const FluidLinearSolver &) = delete;
 
     /// Solves A x = b to the relative tolerance, the preconditioner kept while it serves
     /// (ReusedPreconditioner). Returns the GMRES iterations.
@@ -42,7 +39,6 @@ namespace heart::mechanics
 
   private:
     const CellMatrix    &matrix;
-    KSP                  ksp = nullptr;
     ReusedPreconditioner reuse;
   };
 

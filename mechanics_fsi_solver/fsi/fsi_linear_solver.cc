@@ -24,7 +24,7 @@ namespace heart::mechanics
     : matrix(matrix)
     , coupling(coupling)
     , velocity(velocity)
-    , reuse("fsi: GMRES + block preconditioner")
+    , reuse("fsi: GMRES + block preconditioner", [this, comm]() { return create_krylov_solver(comm); })
   {
     for (const auto &x : solid_nodes)
       coordinates.insert(coordinates.end(), {x[0], x[1], x[2]});
@@ -33,12 +33,11 @@ namespace heart::mechanics
                 "ISCreateStride");
     check_petsc(ISSetBlockSize(fluid_rows, 4), "ISSetBlockSize");
     check_petsc(ISSetBlockSize(solid_rows, 3), "ISSetBlockSize");
-    create_krylov_solver(comm);
   }
 
-  void FsiLinearSolver::create_krylov_solver(MPI_Comm comm)
+  KSP FsiLinearSolver::create_krylov_solver(MPI_Comm comm)
   {
-    ksp = right_preconditioned_gmres(comm, "fsi_", matrix.petsc());
+    KSP ksp = right_preconditioned_gmres(comm, "fsi_", matrix.petsc());
     // Deflated GMRES (Erhel, Burrage & Pohl 1996) with PETSc's defaults (restart 30, one
     // deflated eigenvalue per restart). In the left heart's isovolumetric contraction the block
     // sweep leaves a few slow modes (the enclosed LV's pressure against its wall): GMRES
@@ -77,12 +76,15 @@ namespace heart::mechanics
     }
     check_petsc(PetscFree(sub), "PetscFree");
     check_petsc(KSPSetFromOptions(ksp), "KSPSetFromOptions");
+    // GAMG builds the rigid-body modes from the coordinates once its block has a matrix
+    // (with 3 DoFs per node): after the split's set-up.
+    check_petsc(KSPSetUp(ksp), "KSPSetUp");
+    check_petsc(PCSetCoordinates(solid_pc, 3, PetscInt(coordinates.size() / 3), coordinates.data()), "PCSetCoordinates");
+    return ksp;
   }
 
   FsiLinearSolver::~FsiLinearSolver()
   {
-    if (ksp)
-      KSPDestroy(&ksp);
     if (fluid_rows)
       ISDestroy(&fluid_rows);
     if (solid_rows)
@@ -92,22 +94,6 @@ namespace heart::mechanics
   unsigned int FsiLinearSolver::solve(const dealii::PETScWrappers::MPI::Vector &b, dealii::PETScWrappers::MPI::Vector &x,
                                       double tolerance, bool rebuild)
   {
-    return reuse.solve(ksp, matrix.petsc(), b, x, tolerance, rebuild, [this](bool first) {
-      // Every build is made on new PETSc objects. Rebuilt in place, the preconditioner of
-      // the left heart got worse with the run's history: at t = 0.1 s a rebuild needed 220
-      // GMRES iterations per step where new objects on the same matrix need 102, and at
-      // 0.12 s a rebuild did not converge in 1 000 (docs/fsi.md).
-      if (!first)
-      {
-        MPI_Comm comm;
-        check_petsc(PetscObjectGetComm(reinterpret_cast<PetscObject>(ksp), &comm), "PetscObjectGetComm");
-        check_petsc(KSPDestroy(&ksp), "KSPDestroy");
-        create_krylov_solver(comm);
-      }
-      // GAMG builds the rigid-body modes from the coordinates once its block has a matrix
-      // (with 3 DoFs per node): after the split's set-up.
-      check_petsc(KSPSetUp(ksp), "KSPSetUp");
-      check_petsc(PCSetCoordinates(solid_pc, 3, PetscInt(coordinates.size() / 3), coordinates.data()), "PCSetCoordinates");
-    });
+    return reuse.solve(matrix.petsc(), b, x, tolerance, rebuild);
   }
 } // namespace heart::mechanics

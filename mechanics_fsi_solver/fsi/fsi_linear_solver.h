@@ -53,13 +53,12 @@ namespace heart::mechanics
     unsigned int n_preconditioner_setups() const override { return reuse.setups(); }
 
   private:
-    /// GMRES and the block preconditioner on the system's matrix, not yet set up.
-    void create_krylov_solver(MPI_Comm comm);
+    /// GMRES and the block preconditioner on the system's matrix, set up on it.
+    KSP create_krylov_solver(MPI_Comm comm);
 
     const CellMatrix   &matrix;
     const Coupling      coupling;
     const FluidLinearSolver::VelocityPreconditioner velocity;
-    KSP                 ksp = nullptr;
     IS                  fluid_rows = nullptr, solid_rows = nullptr;
     PC                  solid_pc = nullptr;
     std::vector<double>  coordinates;
