@@ -26,6 +26,9 @@ endfunction()
 # Checkpoints, and a field written by two ranks and read by one.
 heart_mpi_gtest(checkpoint heart_common common/test_checkpoint.cc)
 
+# The kept, rebuilt and failing preconditioner of the fluid and FSI solvers.
+heart_mpi_gtest(reused_preconditioner heart_system common/test_reused_preconditioner.cc)
+
 heart_gtest(circulation_tests unit
   circulation/test_chamber_and_valve.cc
   circulation/test_closed_loop_circulation.cc
