@@ -103,9 +103,9 @@ add_executable(fluid_element_tests mechanics/test_vms_les_element.cc mechanics/t
 target_link_libraries(fluid_element_tests fluid_element Eigen3::Eigen GTest::gtest GTest::gtest_main)
 gtest_discover_tests(fluid_element_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
-# The RIIS valves' opening coefficient and resistive term: plain C++, no mesh solver.
+# The RIIS valves' opening coefficient, timing and resistive term: no mesh solver.
 heart_gtest(valve_tests unit mechanics/test_riis_valves.cc)
-target_link_libraries(valve_tests fluid_valves)
+target_link_libraries(valve_tests fluid_dynamics)
 
 # The valves following the fluid domain's motion.
 heart_mpi_gtest(valve_motion fluid_dynamics mechanics/test_valve_motion.cc)

@@ -10,6 +10,7 @@
 
 #include <fstream>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -81,6 +82,8 @@ namespace heart::mechanics
     bool                                 valve_velocity; ///< u_Γ in the resistive term
     std::vector<RiisValve>               surfaces;
     std::vector<ValveKinematics>         kinematics;
+    std::map<std::string, ValveParameters::Timing> timing; ///< of the timed valves
+    double                               timing_period;
     std::vector<std::pair<unsigned, unsigned>> upstream_downstream; ///< control-volume indices
     std::vector<double>                  c, rates;
     double                               last_t = 0;

@@ -4,6 +4,8 @@
 
 #include <deal.II/base/utilities.h>
 
+#include <cmath>
+
 namespace heart::mechanics
 {
   namespace
@@ -43,7 +45,38 @@ namespace heart::mechanics
         throw InputError(file, key, valve + ": " + it->second, "durations must be positive (seconds)");
       return d;
     }
+
+    /// "opens to closes" of one valve, within the period when it is positive.
+    ValveParameters::Timing parse_timing(const std::map<std::string, std::string> &values, const std::string &valve,
+                                          double period, const std::string &file, const std::string &key)
+    {
+      const auto it = values.find(valve);
+      if (it == values.end())
+        throw InputError(file, key, "", "has no entry for the valve " + valve + " (State = timed)");
+      const auto              to = it->second.find(" to ");
+      ValveParameters::Timing t;
+      try
+      {
+        if (to == std::string::npos)
+          throw std::invalid_argument("no 'to'");
+        t = {std::stod(it->second.substr(0, to)), std::stod(it->second.substr(to + 4))};
+      }
+      catch (const std::exception &)
+      {
+        throw InputError(file, key, valve + ": " + it->second, "each entry reads 'valve: opens to closes' in seconds");
+      }
+      if (!(t.opens >= 0 && t.opens < t.closes && (period == 0 || t.closes <= period)))
+        throw InputError(file, key, valve + ": " + it->second,
+                         "needs 0 <= opens < closes" + std::string(period > 0 ? " <= Timing period" : ""));
+      return t;
+    }
   } // namespace
+
+  bool ValveParameters::Timing::open_at(double t, double period) const
+  {
+    const double tau = period > 0 ? t - period * std::floor(t / period) : t;
+    return tau >= opens && tau < closes;
+  }
 
   void ValveParameters::declare(dealii::ParameterHandler &prm)
   {
@@ -63,9 +96,16 @@ namespace heart::mechanics
                       "Per valve, the control volumes (control_volumes.csv) upstream > downstream: the valve "
                       "opens when the upstream mean pressure exceeds the downstream one and closes when it "
                       "falls below.");
-    prm.declare_entry("State", "pressure", Selection("pressure|open|closed"),
+    prm.declare_entry("State", "pressure", Selection("pressure|open|closed|timed"),
                       "pressure: opened and closed by the pressure jumps (the paper). open or closed: held so "
-                      "(the leakage and pressure-drop measurements).");
+                      "(the leakage and pressure-drop measurements). timed: opened and closed at the Open "
+                      "times, with the same ramps (a prescribed wall motion that must not meet closed "
+                      "valves).");
+    prm.declare_entry("Open times", "", Anything(),
+                      "State = timed: per valve, when it starts to open and to close in each Timing period "
+                      "[s], as 'MV: 0.41 to 0.72, AV: 0.04 to 0.35'.");
+    prm.declare_entry("Timing period", "0", Double(0, 100),
+                      "State = timed: the period of the Open times [s] (the heartbeat); 0: they are absolute.");
     prm.declare_entry("Band tolerance", "0.1", Double(0, 1),
                       "On a moving mesh a valve follows d_ALE; it keeps its band (and its signed distance) until "
                       "it has moved this fraction of its half-thickness. 0: rebuilt at every step.");
@@ -103,7 +143,17 @@ namespace heart::mechanics
     }
     p.band_tolerance = prm.get_double("Band tolerance");
     p.valve_velocity = prm.get_bool("Valve velocity");
-    p.state = prm.get("State") == "open" ? State::open : prm.get("State") == "closed" ? State::closed : State::pressure;
+    const std::string state = prm.get("State");
+    p.state = state == "open" ? State::open : state == "closed" ? State::closed : state == "timed" ? State::timed : State::pressure;
+    p.timing_period = prm.get_double("Timing period");
+    if (p.state != State::timed && !prm.get("Open times").empty())
+      throw InputError(f, key + "Open times", prm.get("Open times"), "is used only with State = timed");
+    if (p.state == State::timed)
+    {
+      const auto times = named_values(prm.get("Open times"), f, key + "Open times");
+      for (const std::string &name : p.names)
+        p.timing[name] = parse_timing(times, name, p.timing_period, f, key + "Open times");
+    }
     prm.leave_subsection();
     return p;
   }

@@ -1,11 +1,12 @@
 // The RIIS valves' pieces without a mesh solver: the opening coefficient of the reference
 // paper's appendix D (its ramp, the opening and closing by the sign of the pressure jump, a
-// reversal mid-transition, a held valve), the smoothed delta (unit integral), and the band
+// reversal mid-transition, a held valve, a timed valve's clock), the smoothed delta (unit integral), and the band
 // quadrature of the resistive term, whose integral over a slab of tetrahedra coarser than the
 // valve's thickness must give R/ε times the area the valve cuts.
 
 #include "riis_valve.h"
 #include "valve_kinematics.h"
+#include "valve_parameters.h"
 
 #include <gtest/gtest.h>
 
@@ -63,6 +64,35 @@ TEST(ValveKinematics, OpensOnAFavourableJumpClosesOnAReversedOneAndReversesFromW
   held.hold(true);
   EXPECT_FALSE(held.update(0.1, -100).has_value());
   EXPECT_EQ(held.opening(0.1), 1);
+}
+
+TEST(ValveTiming, AskedOpenFromItsOpeningToItsClosingTimeInEveryPeriod)
+{
+  const ValveParameters::Timing av{0.04, 0.35};
+  // 1e-9 s from the switching times: t mod the period is exact only to round-off.
+  for (const double beat : {0.0, 0.8, 1.6})
+  {
+    EXPECT_FALSE(av.open_at(beat + 0.04 - 1e-9, 0.8)) << beat;
+    EXPECT_TRUE(av.open_at(beat + 0.04 + 1e-9, 0.8)) << beat;
+    EXPECT_TRUE(av.open_at(beat + 0.35 - 1e-9, 0.8)) << beat;
+    EXPECT_FALSE(av.open_at(beat + 0.35 + 1e-9, 0.8)) << beat;
+    EXPECT_FALSE(av.open_at(beat + 0.79, 0.8)) << beat;
+  }
+  // Without a period the times are absolute: once closed, it stays closed.
+  EXPECT_TRUE(av.open_at(0.2, 0));
+  EXPECT_FALSE(av.open_at(1.0, 0));
+  // The clock drives the same kinematics as the pressure jump: the paper's ramp from the asked time.
+  ValveKinematics valve({0.01, 0.08, -3}, false);
+  double          c_end_of_opening = 0;
+  for (double t = 0; t < 0.5; t += 1e-3)
+  {
+    valve.update(t, av.open_at(t, 0.8) ? 1 : -1);
+    if (std::abs(t - 0.05) < 1e-9)
+      c_end_of_opening = valve.opening(t);
+  }
+  EXPECT_NEAR(c_end_of_opening, 1, 1e-12);
+  EXPECT_NEAR(valve.opening(0.35 + 0.04), 1 - ValveKinematics::ramp(0.04, 0.08, -3), 1e-12);
+  EXPECT_EQ(valve.opening(0.45), 0);
 }
 
 TEST(RiisValve, TheSmoothedDeltaHasUnitIntegralAndTheBandWidthOfItsThickness)

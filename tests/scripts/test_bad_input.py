@@ -75,6 +75,12 @@ def mechanics(case, body="", participants="mechanics:1"):
             f"subsection Mechanics\n{body}end\n")
 
 
+def fluid_valves(valves_body):
+    """The fluid alone with the valve MV, and `valves_body` in its Valves subsection."""
+    return ("  set Mode = fluid\n  subsection Fluid\n    set Pressure boundaries = 13: 0\n"
+            f"    subsection Valves\n      set Valves = MV\n{valves_body}    end\n  end\n")
+
+
 def preprocess(body):
     return scene_head("preprocess:1") + f"subsection Geometry\n{body}end\n"
 
@@ -263,6 +269,15 @@ def cases(f):
         ("mechanics: fluid on a case without a fluid mesh", mech,
          mechanics(f.beam, "  set Mode = fluid\n  subsection Fluid\n    set Pressure boundaries = 13: 0\n  end\n"),
          ["Mechanics/Mode", "fluid mesh", "beam"]),
+        ("mechanics: timed valve without its open times", mech,
+         mechanics(f.beam, fluid_valves("      set State = timed\n      set Open times = AV: 0.04 to 0.35\n")),
+         ["Valves/Open times", "no entry for the valve MV"]),
+        ("mechanics: valve timed to close before it opens", mech,
+         mechanics(f.beam, fluid_valves("      set State = timed\n      set Open times = MV: 0.72 to 0.41\n")),
+         ["Valves/Open times", "MV: 0.72 to 0.41", "opens < closes"]),
+        ("mechanics: open times of a valve that is not timed", mech,
+         mechanics(f.beam, fluid_valves("      set Open times = MV: 0.41 to 0.72\n")),
+         ["Valves/Open times", "MV: 0.41 to 0.72", "State = timed"]),
         ("mechanics: FSI without ale_solver", mech,
          mechanics(f.beam, "  set Mode = fsi\n  subsection Fluid\n    set Pressure boundaries = 13: 0\n  end\n"),
          ["Mechanics/Mode", "needs the participant 'ale'"]),
