@@ -18,7 +18,6 @@ namespace heart::mechanics
     , volumes(read_control_volumes(case_folder))
     , band_tolerance(p.band_tolerance)
     , valve_velocity(p.valve_velocity)
-    , timing(p.timing)
     , timing_period(p.timing_period)
   {
     const std::vector<CaseValve> available = read_case_valves(case_folder);
@@ -41,6 +40,8 @@ namespace heart::mechanics
       // ones the flow asks to be open.
       const bool open = p.state == ValveParameters::State::open;
       kinematics.emplace_back(p.kinematics.at(name), open);
+      const auto timed = p.timing.find(name);
+      timing.push_back(timed == p.timing.end() ? std::nullopt : std::optional(timed->second));
       if (p.state == ValveParameters::State::open || p.state == ValveParameters::State::closed)
         kinematics.back().hold(open);
       upstream_downstream.emplace_back(volume(p.control_volumes.at(name).first, name),
@@ -131,8 +132,7 @@ namespace heart::mechanics
       const auto [up, down] = upstream_downstream[k];
       const double jump     = pressures[up] - pressures[down];
       // A timed valve is asked by the clock; the log still gives the pressure jump.
-      const auto   timed    = timing.find(surfaces[k].name());
-      const double asked    = timed == timing.end() ? jump : timed->second.open_at(t, timing_period) ? 1.0 : -1.0;
+      const double asked    = !timing[k] ? jump : timing[k]->open_at(t, timing_period) ? 1.0 : -1.0;
       if (const auto event = kinematics[k].update(t, asked))
       {
         std::ostringstream line;

@@ -10,7 +10,7 @@
 
 #include <fstream>
 #include <functional>
-#include <map>
+#include <optional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -82,7 +82,8 @@ namespace heart::mechanics
     bool                                 valve_velocity; ///< u_Γ in the resistive term
     std::vector<RiisValve>               surfaces;
     std::vector<ValveKinematics>         kinematics;
-    std::map<std::string, ValveParameters::Timing> timing; ///< of the timed valves
+    /// Per valve: its open times, if it is timed.
+    std::vector<std::optional<ValveParameters::Timing>> timing;
     double                               timing_period;
     std::vector<std::pair<unsigned, unsigned>> upstream_downstream; ///< control-volume indices
     std::vector<double>                  c, rates;
