@@ -203,8 +203,10 @@ namespace heart
       }
   }
 
-  void CheckpointWriter::commit(bool remove_older)
+  void CheckpointWriter::commit(bool remove_older, MPI_Comm on)
   {
+    if (on != MPI_COMM_NULL)
+      comm = on;
     if (rank == 0)
       fs::create_directories(folder);
     MPI_Barrier(comm);
@@ -240,13 +242,13 @@ namespace heart
     newer = std::move(state);
   }
 
-  std::vector<unsigned long> HeldCheckpoints::write_at_failure()
+  std::vector<unsigned long> HeldCheckpoints::write_at_failure(MPI_Comm comm)
   {
     std::vector<unsigned long> written;
     for (CheckpointWriter *state : {older.get(), newer.get()})
       if (state && !state->committed())
       {
-        state->commit(false);
+        state->commit(false, comm);
         written.push_back(state->step());
       }
     return written;

@@ -43,8 +43,9 @@ namespace heart
     void add_field(const std::string &name, const std::vector<std::uint64_t> &ids,
                    const std::vector<double> &values, unsigned int components);
     /// Writes the file and makes it the newest complete checkpoint (collective); with
-    /// `remove_older`, only the two newest of the participant are kept.
-    void commit(bool remove_older = true);
+    /// `remove_older`, only the two newest of the participant are kept. `on` replaces the
+    /// writer's communicator for this write (a failure writes on a duplicate).
+    void commit(bool remove_older = true, MPI_Comm on = MPI_COMM_NULL);
 
     unsigned long step() const { return step_; }
     bool          committed() const { return committed_; }
@@ -86,9 +87,11 @@ namespace heart
   public:
     /// The state at the end of a step; committed at once when `due` (Output/Checkpoint every).
     void end_of_step(std::unique_ptr<CheckpointWriter> state, bool due);
-    /// Commits the held states not yet on disk, keeping the older checkpoints (collective):
-    /// the older of the two may be the one a partner a step behind needs. Returns their steps.
-    std::vector<unsigned long> write_at_failure();
+    /// Commits the held states not yet on disk, keeping the older checkpoints (collective
+    /// over `comm`, a duplicate of the program's communicator: on that one, a rank stopped
+    /// in a wait may have a collective started that another has not). The older of the two
+    /// may be the one a partner a step behind needs. Returns their steps.
+    std::vector<unsigned long> write_at_failure(MPI_Comm comm);
     /// No step has ended yet (a failure in the set-up).
     bool empty() const { return !newer; }
 

@@ -58,7 +58,7 @@ namespace heart
               return;
             }
           Timers::Scope                    scope(context.timers.section("checkpoint"));
-          const std::vector<unsigned long> steps = context.held_checkpoints.write_at_failure();
+          const std::vector<unsigned long> steps = context.held_checkpoints.write_at_failure(failures);
           for (const unsigned long step : steps)
             context.logger.info("checkpoint at the failure: the state at the end of step " + std::to_string(step) +
                                 " (" + checkpoint_folder(context.output_dir) + ")");
@@ -252,6 +252,14 @@ namespace heart
           write_status(status, "failed", e.what());
           return e.code;
         }
+      catch (const coupling::StopRequested &e)
+        {
+          // Every rank is here at the same step end: the whole table, and the state of that step.
+          logger.info(e.what() + std::string("; continue with --restart"));
+          logger.block(timers.table(job.own));
+          coupling::fail_job(e.code, me.executable, e.what());
+          return e.code;
+        }
       catch (const coupling::CouplingError &e)
         {
           if (rank == 0 || !e.on_every_rank)
@@ -336,7 +344,7 @@ namespace heart
   std::unique_ptr<ProgressReporter> RunContext::make_progress(unsigned long n_steps,
                                                               double        end_time) const
   {
-    return std::make_unique<ProgressReporter>(program, output_dir + "/progress/" + program + ".json", logger,
+    return std::make_unique<ProgressReporter>(program, output_dir + "/progress/" + program + ".json", logger, comm,
                                               n_steps, end_time, restart_step ? *restart_step + 1 : 0);
   }
 

@@ -1,5 +1,7 @@
 #include "progress.h"
 
+#include "job.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -21,9 +23,10 @@ namespace heart
   }
 
   ProgressReporter::ProgressReporter(const std::string &program, const std::string &file, Logger &logger,
-                                     unsigned long n_steps, double end_time, unsigned long first_step)
+                                     MPI_Comm comm, unsigned long n_steps, double end_time, unsigned long first_step)
     : file(file)
     , logger(logger)
+    , comm(comm)
     , n_steps(n_steps)
     , first_step(first_step)
     , step(first_step)
@@ -45,6 +48,8 @@ namespace heart
   void ProgressReporter::update(unsigned long new_step, double new_time)
   {
     fault.at_step(new_step);
+    if (new_step < n_steps) // after the last step there is nothing left to stop
+      coupling::stop_if_asked(comm);
     step          = new_step;
     time          = new_time;
     const auto now = std::chrono::steady_clock::now();

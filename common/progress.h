@@ -15,11 +15,12 @@ namespace heart
   {
   public:
     /// `first_step` > 0 when a restart continues a run: the ETA counts from there.
-    ProgressReporter(const std::string &program, const std::string &file, Logger &logger, unsigned long n_steps,
-                     double end_time, unsigned long first_step = 0);
+    ProgressReporter(const std::string &program, const std::string &file, Logger &logger, MPI_Comm comm,
+                     unsigned long n_steps, double end_time, unsigned long first_step = 0);
 
-    /// Every time loop reports every step here, so the reliability tests' injected faults
-    /// (HEART_FAULT) strike at the same point of each program.
+    /// Every time loop reports every step's end here, on every rank, so the reliability tests'
+    /// injected faults (HEART_FAULT) strike at the same point of each program, and a stop asked
+    /// by the user (coupling::stop_if_asked) happens at the same step on all its ranks.
     void update(unsigned long step, double time);
     /// Final state; `state` is "done" or "failed".
     void finish(const std::string &state);
@@ -31,6 +32,7 @@ namespace heart
 
     std::string                           file;
     Logger                               &logger;
+    MPI_Comm                              comm;
     unsigned long                         n_steps, first_step, step = 0;
     double                                end_time, time = 0;
     bool                                  under_launcher;

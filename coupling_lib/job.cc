@@ -20,6 +20,10 @@ namespace heart::coupling
   namespace
   {
     constexpr int failure_tag      = 32000;
+    constexpr int written_tag      = 32001;
+    /// Seconds a stop on request gives the partners to finish the computation they are in
+    /// (a step's Newton solve) before they see the notice and write their state.
+    constexpr double stop_window   = 30.0;
     constexpr int name_length      = 64;
     std::unique_ptr<Job> the_job;
     std::string          status_file;
@@ -33,6 +37,8 @@ namespace heart::coupling
     /// Set once this process has said why it stops; a later SIGTERM from mpirun then
     /// must not replace that reason.
     volatile sig_atomic_t reason_given = 0;
+    /// Stop requests received (SIGUSR1, SIGINT): acted on at the next step end.
+    volatile sig_atomic_t stops_asked = 0;
 
     void run_failure_hook()
     {
@@ -54,13 +60,58 @@ namespace heart::coupling
           const int fd = open(sigterm_status, O_WRONLY | O_CREAT | O_TRUNC, 0644);
           if (fd >= 0)
             {
-              const char text[] = "stopped\nterminated by mpirun: another process of the job died\n";
+              const char text[] =
+                "stopped\nterminated by mpirun: another process of the job died, or the launch was ended\n";
               const ssize_t m   = write(fd, text, sizeof text - 1);
               (void)m;
               close(fd);
             }
         }
       _exit(128 + SIGTERM);
+    }
+
+    extern "C" void on_stop_request(int signal)
+    {
+      // A second Ctrl-C of a program run by hand: the user does not want to wait for the step.
+      if (signal == SIGINT && stops_asked > 0)
+        _exit(128 + SIGINT);
+      stops_asked = stops_asked + 1;
+    }
+
+    double window(ExitCode code)
+    {
+      return code == exit_stopped ? std::max(grace, stop_window) : grace;
+    }
+
+    /// After the failure hook: tells every other process that this one has written what it
+    /// holds, and ends the job once all have said the same, or after `seconds` (a partner that
+    /// died, hangs, or is still in a long computation).
+    [[noreturn]] void abort_when_all_written(ExitCode code, double seconds)
+    {
+      const Job               &job = *the_job;
+      std::vector<MPI_Request> sent;
+      for (int r = 0; r < job.world_size; ++r)
+        if (r != job.world_rank)
+          {
+            sent.emplace_back();
+            MPI_Isend(nullptr, 0, MPI_CHAR, r, written_tag, MPI_COMM_WORLD, &sent.back());
+          }
+      const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+      for (int heard = 0; heard < job.world_size - 1 && std::chrono::steady_clock::now() < until;)
+        {
+          int        arrived = 0;
+          MPI_Status status;
+          MPI_Iprobe(MPI_ANY_SOURCE, written_tag, MPI_COMM_WORLD, &arrived, &status);
+          if (!arrived)
+            {
+              std::this_thread::sleep_for(std::chrono::milliseconds(10));
+              continue;
+            }
+          MPI_Recv(nullptr, 0, MPI_CHAR, status.MPI_SOURCE, written_tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+          ++heard;
+        }
+      MPI_Abort(MPI_COMM_WORLD, code);
+      std::abort();
     }
 
     void write_status(const std::string &state, const std::string &message)
@@ -121,7 +172,8 @@ namespace heart::coupling
     MPI_Comm_split(MPI_COMM_WORLD, job.app, job.world_rank, &job.own);
 
     std::snprintf(sigterm_message, sizeof sigterm_message,
-                  "[%s %d] stopped: terminated by mpirun, another process of the job died\n",
+                  "[%s %d] stopped: terminated by mpirun (another process of the job died, or the "
+                  "launch was ended)\n",
                   program.c_str(), job.own_rank());
     // Fine-grained sleeps for the coupling waits (the default 50 us slack would dominate).
     prctl(PR_SET_TIMERSLACK, 1000UL, 0, 0, 0);
@@ -129,6 +181,10 @@ namespace heart::coupling
     struct sigaction action = {};
     action.sa_handler       = on_sigterm;
     sigaction(SIGTERM, &action, nullptr);
+    struct sigaction stop = {};
+    stop.sa_handler       = on_stop_request;
+    sigaction(SIGUSR1, &stop, nullptr);
+    sigaction(SIGINT, &stop, nullptr);
     return job;
   }
 
@@ -250,7 +306,7 @@ namespace heart::coupling
   {
     const Job *job  = the_job.get();
     const int  rank = job ? job->own_rank() : 0;
-    write_status("failed", message);
+    write_status(code == exit_stopped ? "stopped" : "failed", message);
     if (!job || job->world_size == 1)
     {
       run_failure_hook();
@@ -267,14 +323,19 @@ namespace heart::coupling
           MPI_Isend(notice.data(), int(notice.size()), MPI_CHAR, r, failure_tag, MPI_COMM_WORLD,
                     &sent.back());
         }
-    // The partners have the notice: the hook's writing overlaps theirs, and the grace after
-    // it is theirs.
+    // The partners have the notice: the hook's writing overlaps theirs.
     run_failure_hook();
-    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(grace);
-    while (std::chrono::steady_clock::now() < until)
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    MPI_Abort(MPI_COMM_WORLD, code);
-    std::abort();
+    abort_when_all_written(code, window(code));
+  }
+
+  void stop_if_asked(MPI_Comm own)
+  {
+    int mine = stops_asked > 0, any = 0;
+    MPI_Allreduce(&mine, &any, 1, MPI_INT, MPI_MAX, own);
+    if (!any)
+      return;
+    throw StopRequested(step_now >= 0 ? "stopped on request at the end of step " + std::to_string(step_now)
+                                      : "stopped on request during the set-up");
   }
 
   void stop_if_partner_failed()
@@ -295,13 +356,12 @@ namespace heart::coupling
     const std::string who  = notice.substr(first + 1, second - first - 1);
     const std::string why  = notice.substr(second + 1);
     const Job        &job  = *the_job;
-    const std::string text = "stopping: " + who + " failed: " + why;
-    std::cerr << "[" << program_name << " " << job.own_rank() << "] " << text << std::endl;
+    const std::string text = "stopping: " + who + (code == exit_stopped ? " " : " failed: ") + why;
+    // One write: the ranks of a program print this at the same moment, into one pipe.
+    std::cerr << "[" + program_name + " " + std::to_string(job.own_rank()) + "] " + text + "\n" << std::flush;
     write_status("stopped", text);
     run_failure_hook();
-    // The failing process aborts the job after its grace period; this is the fallback.
-    std::this_thread::sleep_for(std::chrono::duration<double>(grace + 2.0));
-    MPI_Abort(MPI_COMM_WORLD, code);
-    std::abort();
+    // The failing process ends the job; waiting longer than it is the fallback.
+    abort_when_all_written(ExitCode(code), window(ExitCode(code)) + 2.0);
   }
 } // namespace heart::coupling

@@ -16,7 +16,8 @@ namespace heart::coupling
     exit_run_failure    = 1, ///< a solver failed (no convergence, NaN, ...)
     exit_bad_input      = 2, ///< bad scene, parameters or files
     exit_protocol_error = 3, ///< handshake mismatch, non-conforming meshes, out-of-order data
-    exit_deadline       = 5  ///< a partner sent nothing before the deadline
+    exit_deadline       = 5, ///< a partner sent nothing before the deadline
+    exit_stopped        = 6  ///< stopped on request (SIGUSR1 or SIGINT) at the end of a step
   };
 
   /// A coupling failure, with the exit code the job ends with.
@@ -43,6 +44,16 @@ namespace heart::coupling
     {}
   };
 
+  /// The user asked the run to stop (docs/reliability.md, "Stopping a run"): every rank of the
+  /// program that sees it stops at the same step end, so that its state there is written.
+  class StopRequested : public CouplingError
+  {
+  public:
+    explicit StopRequested(const std::string &message)
+      : CouplingError(exit_stopped, message, true)
+    {}
+  };
+
   /// The MPMD launch as seen from this process: which program runs on which world ranks.
   /// Built once at start-up, collectively over MPI_COMM_WORLD.
   struct Job
@@ -57,7 +68,7 @@ namespace heart::coupling
 
     /// Every program calls this first: exchanges program names over the world and splits
     /// it by MPI_APPNUM. Also installs the SIGTERM handler that reports a job torn down by
-    /// mpirun after another process died.
+    /// mpirun, and the SIGUSR1 and SIGINT handlers that ask for a stop (stop_if_asked).
     static Job &discover(const std::string &program);
     static Job &get();
 
@@ -87,8 +98,9 @@ namespace heart::coupling
   void announce_wait(const std::string &partner, const std::string &what);
   void end_wait();
 
-  /// Seconds a failing process waits after telling the others, so they can print why
-  /// they stop, before it aborts the whole job.
+  /// Seconds a failing process waits at most, after telling the others, for all of them to
+  /// say why they stop and write their state, before it aborts the whole job (a stop on
+  /// request waits at least 30 s: the partners may be in the middle of a step).
   void set_failure_grace(double seconds);
   /// What this process still writes when the launch ends by a failure, its own or a
   /// partner's (the program's checkpoint at the failure): run once, after the failure notices
@@ -96,9 +108,15 @@ namespace heart::coupling
   void set_failure_hook(std::function<void()> hook);
 
   /// Ends the whole launch because this process failed: tells every other process (who,
-  /// rank, step, why), runs the failure hook, waits the grace period, then MPI_Abort. Returns only when this
+  /// rank, step, why), runs the failure hook, waits until every process has run its own (at
+  /// most the grace period), then MPI_Abort. Returns only when this
   /// process runs alone (world of one), so the caller can exit with `code`.
   void fail_job(ExitCode code, const std::string &program, const std::string &message);
+
+  /// Collective over `own` (the program's ranks), once per time step: throws StopRequested on
+  /// every rank when any of them received SIGUSR1 (the launcher's stop, passed on by mpirun)
+  /// or SIGINT since the start. A second SIGINT ends the process at once.
+  void stop_if_asked(MPI_Comm own);
 
   /// Called while waiting: if another process reported a failure, prints who failed,
   /// writes this process's status, runs the failure hook, and stops (does not return).

@@ -5,12 +5,14 @@ first participant's error."""
 
 import collections
 import contextlib
+import ctypes
 import fcntl
 import hashlib
 import json
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import threading
@@ -22,6 +24,8 @@ BUILD = Path(os.environ.get("HEART_BUILD_DIR", ROOT / "build"))
 
 
 EXIT_HANG = 5  # coupling_lib's exit_deadline: a partner sent nothing in time
+STOP_PATIENCE = 60.0  # s the programs get to reach a step end after a stop request
+PR_SET_PDEATHSIG = 1
 
 
 class SceneError(Exception):
@@ -445,29 +449,97 @@ def build_case_if_needed(scene_file, folder, builder, restart):
     stamp.write_text(case_stamp(builder) + "\n")
 
 
-def supervise(command, out, participants, env, values):
-    """Runs the launch with one progress line; ends it if a program hangs; on failure names the
-    failing program first. Returns the exit code and the wall time."""
+def outlive_no_launcher():
+    """Runs in mpirun's process before it starts: its own session keeps a terminal's Ctrl-C for
+    the launcher (which turns it into a clean stop), and the kernel sends it SIGTERM when the
+    launcher dies, even by SIGKILL, so that no launch outlives its launcher."""
+    ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+
+
+class StopRequest:
+    """Ctrl-C (SIGINT) or SIGTERM to the launcher. The first asks every program, through mpirun
+    (which passes SIGUSR1 on), to stop at the end of its current step and write its state there
+    (docs/reliability.md, "Stopping a run"). A second one, or programs that have not stopped
+    within STOP_PATIENCE seconds (a long set-up phase has no step end), end the launch at once."""
+
+    def __init__(self, process):
+        self.process, self.signal, self.since, self.ended = process, None, None, None
+
+    def __enter__(self):
+        self.previous = {s: signal.signal(s, self.ask) for s in (signal.SIGINT, signal.SIGTERM)}
+        return self
+
+    def __exit__(self, *exc):
+        for number, handler in self.previous.items():
+            signal.signal(number, handler)
+
+    def ask(self, number, frame):
+        if self.signal is not None:
+            return self.end("a second stop request")
+        self.signal, self.since = signal.Signals(number), time.monotonic()
+        sys.stderr.write(f"\n{self.signal.name}: asking every program to stop at the end of its "
+                         "current step, where it writes its state (again: end the launch at once)\n")
+        sys.stderr.flush()
+        self.process.send_signal(signal.SIGUSR1)
+
+    def watch(self):
+        if self.since is None:
+            return
+        waited = time.monotonic() - self.since
+        if self.ended is None and waited > STOP_PATIENCE:
+            self.end(f"the programs did not reach a step end within {STOP_PATIENCE:.0f} s")
+        elif self.ended is not None and time.monotonic() - self.ended > 10:
+            self.process.kill()
+
+    def end(self, why):
+        sys.stderr.write(f"\nending the launch: {why}\n")
+        sys.stderr.flush()
+        self.ended = time.monotonic()
+        self.process.terminate()
+
+    def report(self, out, participants, scene_file):
+        """What the stop left: the newest step all programs have a checkpoint of."""
+        steps = [{int(f.name.split(".step")[1][:9]) for f in (out / "checkpoint").glob(f"{who}.step*.h5")}
+                 for who, _, _ in participants if who != "preprocess"]  # preprocess holds no state
+        common = set.intersection(*steps) if steps else set()
+        sys.stderr.write(f"\nstopped on request ({self.signal.name}). Outputs so far in {out}/\n")
+        if common:
+            sys.stderr.write(f"every program has its state at the end of step {max(common)}: continue with\n"
+                             f"  ./heart run {scene_file} --restart\n")
+        else:
+            sys.stderr.write("no step is checkpointed by every program (stopped during the set-up)\n")
+        return 128 + int(self.signal)
+
+
+def supervise(command, out, participants, env, values, scene_file):
+    """Runs the launch with one progress line; ends it if a program hangs, stops it cleanly on
+    Ctrl-C or SIGTERM; on failure names the failing program first. Returns the exit code and the
+    wall time."""
     interactive = sys.stdout.isatty()
     start, state = time.monotonic(), {}
     watch = HangWatch(out, participants, float(values.get("Coupling/Hang limit", "0")))
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env)
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env,
+                               start_new_session=True, preexec_fn=outlive_no_launcher)
     output = LaunchOutput(process, out / "logs" / "mpirun.log", " ".join(command))
-    while process.poll() is None:
-        rows = read_progress(out, participants)
-        show(progress_line(rows, time.monotonic() - start), interactive, state)
-        hang = watch.hung(rows)
-        if hang:
-            if interactive:
-                sys.stdout.write("\n")
-            stop_hung_launch(process, *hang, participants)
-            output.close()
-            output.print_tail()
-            return EXIT_HANG, time.monotonic() - start
-        time.sleep(0.25)
+    with StopRequest(process) as stop:
+        while process.poll() is None:
+            rows = read_progress(out, participants)
+            show(progress_line(rows, time.monotonic() - start), interactive, state)
+            hang = watch.hung(rows) if stop.signal is None else None
+            if hang:
+                if interactive:
+                    sys.stdout.write("\n")
+                stop_hung_launch(process, *hang, participants)
+                output.close()
+                output.print_tail()
+                return EXIT_HANG, time.monotonic() - start
+            stop.watch()
+            time.sleep(0.25)
     output.close()
     if interactive:
         sys.stdout.write("\n")
+    if stop.signal is not None and process.returncode != 0:
+        return stop.report(out, participants, scene_file), time.monotonic() - start
     if process.returncode != 0:
         report_failure(out, participants, output)
     return process.returncode, time.monotonic() - start
@@ -492,7 +564,7 @@ def run(scene_file, restart=False):
                                            str(scene_file)] + (["--restart"] if restart else [])
     print(f"scene '{name}': " + ", ".join(f"{w} x{n}" for w, _, n in participants)
           + f"  ->  {out}/", flush=True)
-    code, wall = supervise(command, out, participants, env, read_scene(scene_file))
+    code, wall = supervise(command, out, participants, env, read_scene(scene_file), scene_file)
     if code != 0:
         return code
 

@@ -173,10 +173,10 @@ namespace
     EXPECT_EQ(steps_on_disk(folder.path, "ale"), (std::vector<unsigned long>{4, 6}));
     // The run fails in step 8: steps 6 (already written) and 7 are held; 7 is added, and the
     // periodic ones stay for a partner that could write nothing.
-    EXPECT_EQ(held.write_at_failure(), (std::vector<unsigned long>{7}));
+    EXPECT_EQ(held.write_at_failure(MPI_COMM_WORLD), (std::vector<unsigned long>{7}));
     EXPECT_EQ(steps_on_disk(folder.path, "ale"), (std::vector<unsigned long>{4, 6, 7}));
     EXPECT_EQ(CheckpointReader(MPI_COMM_WORLD, folder.path, "ale", 7).get("step"), (std::vector<double>{7}));
-    EXPECT_EQ(held.write_at_failure(), (std::vector<unsigned long>{})); // nothing twice
+    EXPECT_EQ(held.write_at_failure(MPI_COMM_WORLD), (std::vector<unsigned long>{})); // nothing twice
     // A partner one step behind, with only the periodic step 6: the run continues from 6, and
     // a restart from there drops the newer one, which the continued run writes again.
     auto partner = std::make_unique<CheckpointWriter>(MPI_COMM_WORLD, folder.path.string(), "ep", 6, 0.6);
@@ -188,6 +188,39 @@ namespace
       heart::remove_checkpoints_after(folder.path, "ale", 6);
     MPI_Barrier(MPI_COMM_WORLD);
     EXPECT_EQ(steps_on_disk(folder.path, "ale"), (std::vector<unsigned long>{4, 6}));
+  }
+
+  TEST(HeldCheckpoints, AFailureWritesWhileARankHasACollectiveStartedThatTheOtherHasNot)
+  {
+    // A partner's failure notice reaches the ranks of a program in different waits: here rank
+    // 1 waits in a broadcast from rank 0, which stopped before it. On the program's own
+    // communicator the checkpoint's collectives would be matched with that broadcast.
+    SharedFolder folder;
+    MPI_Comm     program, failures;
+    MPI_Comm_dup(MPI_COMM_WORLD, &program);
+    MPI_Comm_dup(program, &failures);
+    int rank, size;
+    MPI_Comm_rank(program, &rank);
+    MPI_Comm_size(program, &size);
+    heart::HeldCheckpoints held;
+    auto state = std::make_unique<CheckpointWriter>(program, folder.path.string(), "mechanics", 3, 0.3);
+    state->add_field("d", {std::uint64_t(rank)}, {10.0 + rank}, 1);
+    held.end_of_step(std::move(state), false);
+    double      value   = 0;
+    MPI_Request pending = MPI_REQUEST_NULL;
+    if (rank == 1)
+      MPI_Ibcast(&value, 1, MPI_DOUBLE, 0, program, &pending);
+    EXPECT_EQ(held.write_at_failure(failures), (std::vector<unsigned long>{3}));
+    std::vector<std::uint64_t> ids(size);
+    std::vector<double>        expected(size);
+    for (int r = 0; r < size; ++r)
+      ids[r] = r, expected[r] = 10.0 + r;
+    EXPECT_EQ(CheckpointReader(MPI_COMM_WORLD, folder.path, "mechanics", 3).get_field("d", ids, 1), expected);
+    if (rank == 0 && size > 1)
+      MPI_Ibcast(&value, 1, MPI_DOUBLE, 0, program, &pending);
+    MPI_Wait(&pending, MPI_STATUS_IGNORE);
+    MPI_Comm_free(&failures);
+    MPI_Comm_free(&program);
   }
 
   TEST(CsvWriter, AContinuedFileDropsTheRowsAfterTheCheckpoint)

@@ -4,11 +4,14 @@ failing, hanging or sending a NaN after step 3 (HEART_FAULT). Every case must en
 code, the launcher must name the failing program and the reason first, the outputs written
 so far must stay readable, and the run must continue from its last checkpoint: the newest step
 that all programs completed, written at the failure, when the programs see it, and step 2, the
-periodic one, when one is killed or hangs."""
+periodic one, when one is killed or hangs. A user's stop (Ctrl-C or SIGTERM to the launcher)
+must end the run at a step end of every program, with its state there, within seconds; a killed
+launcher must take its whole launch with it."""
 
 import csv
 import json
 import re
+import signal
 import subprocess
 import time
 import unittest
@@ -19,13 +22,39 @@ PYTHON = "/usr/bin/python3"
 PROGRAMS = {"ep_solver": "ep", "mechanics_fsi_solver": "mechanics", "circulation_solver": "circulation"}
 
 
-def short_scene(tmp):
+def short_scene(tmp, end_time=0.006):
     text = (SOURCE / "configs" / "electromechanics_lv.prm").read_text()
     text = re.sub(r"set Name\s*=.*", "set Name = faults", text)
-    text = re.sub(r"set Number of beats\s*=.*", "set Number of beats = 1\n  set End time = 0.006", text)
+    text = re.sub(r"set Number of beats\s*=.*", f"set Number of beats = 1\n  set End time = {end_time}", text)
     text = re.sub(r"set Prepacing beats\s*=.*", "set Prepacing beats = 2", text)
     text = re.sub(r"set Output every\s*=.*", "set Output every = 1\n  set Checkpoint every = 2", text)
     return scene(tmp, text, "faults.prm")
+
+
+def wait_for_step(launch, out, step, n_steps):
+    """Until mechanics_fsi_solver's time loop (n_steps), not its ramp (thousandths of the load),
+    has reached `step`."""
+    progress = out / "progress" / "mechanics_fsi_solver.json"
+    deadline = time.time() + 300
+    while time.time() < deadline and launch.poll() is None:
+        try:
+            state = json.loads(progress.read_text())
+            if state["steps"] == n_steps and state["step"] >= step:
+                return
+        except (OSError, ValueError, KeyError):
+            pass
+        time.sleep(0.1)
+    raise AssertionError(f"the run did not reach step {step}: {launch.poll()}")
+
+
+def left_processes(path, seconds):
+    """The processes of the run of `path` still there after up to `seconds`."""
+    until = time.time() + seconds
+    while True:
+        left = subprocess.run(["pgrep", "-f", str(path)], capture_output=True, text=True).stdout.split()
+        if not left or time.time() > until:
+            return left
+        time.sleep(0.1)
 
 
 def checkpoint_steps(out, participant):
@@ -100,8 +129,64 @@ class InjectedFaults(unittest.TestCase):
             self.assertTrue(all(len(row) == len(rows[0]) for row in rows), table.name)
         if (out / "summary.json").exists() and (out / "summary.json").stat().st_size:
             json.loads((out / "summary.json").read_text())
-        left = subprocess.run(["pgrep", "-f", str(path)], capture_output=True, text=True).stdout.split()
-        self.assertEqual(left, [], "no process of the run is left")
+        self.assertEqual(left_processes(path, 0), [], "no process of the run is left")
+
+    def stop(self, number):
+        """The user stops the launch after step 3 of 12; it continues with --restart to the end,
+        with every CSV row once."""
+        with TemporaryFolder() as tmp:
+            path = short_scene(tmp, end_time=0.012)
+            launch = subprocess.Popen([PYTHON, LAUNCHER, "run", path], cwd=SOURCE, text=True,
+                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=environment(tmp))
+            out = tmp / "faults"
+            wait_for_step(launch, out, 3, 12)
+            asked = time.time()
+            launch.send_signal(number)
+            _, stderr = launch.communicate(timeout=120)
+            seconds = time.time() - asked
+            stopped = re.search(r"every program has its state at the end of step (\d+): continue with", stderr)
+            self.measured.append(("(launcher)", signal.Signals(number).name[3:], launch.returncode,
+                                  "stopped on request", seconds, stopped.group(1) if stopped else "none"))
+            self.assertEqual(launch.returncode, 128 + number, stderr)
+            self.assertIsNotNone(stopped, stderr)
+            step = int(stopped.group(1))
+            self.assertIn(step, range(3, 12))
+            self.assertLess(seconds, 10.0, stderr)
+            log = (out / "logs" / "mpirun.log").read_text()
+            for program, who in PROGRAMS.items():  # each stops by itself or with a partner, never failing
+                self.assertRegex(log, rf"\[{program} 0\] (stopped on request at the end of step|stopping: )", log[-3000:])
+                self.assertIn(step, checkpoint_steps(out, who))
+            self.assertNotRegex(log, r"\] error: ")  # nothing failed
+            # The program that stopped by itself tells where its time went.
+            self.assertRegex(log, r"stopped on request at the end of step \d+; continue with --restart\n(.*\n)*total ")
+            self.check_outputs(out, path)
+            r = subprocess.run([PYTHON, LAUNCHER, "run", path, "--restart"], cwd=SOURCE, capture_output=True,
+                               text=True, timeout=600, env=environment(tmp))
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            rows = list(csv.DictReader((out / "dynamics.csv").read_text().splitlines()))
+            times = [row[next(iter(row))] for row in rows]
+            self.assertEqual(len(times), len(set(times)), "every step's row once")
+            self.assertAlmostEqual(float(times[-1]), 0.012)
+
+    def test_stop_by_ctrl_c(self):
+        self.stop(signal.SIGINT)
+
+    def test_stop_by_sigterm(self):
+        self.stop(signal.SIGTERM)
+
+    def test_launcher_killed(self):
+        """SIGKILL gives the launcher no chance to act: mpirun, a child that dies with its parent,
+        ends the programs."""
+        with TemporaryFolder() as tmp:
+            path = short_scene(tmp, end_time=0.012)
+            launch = subprocess.Popen([PYTHON, LAUNCHER, "run", path], cwd=SOURCE, env=environment(tmp),
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            wait_for_step(launch, tmp / "faults", 3, 12)
+            killed = time.time()
+            launch.kill()
+            launch.wait()
+            self.assertEqual(left_processes(path, 10.0), [], "every process ends with the launcher")
+            self.measured.append(("(launcher)", "kill", launch.returncode, "(none: killed)", time.time() - killed, ""))
 
     def test_disk_full(self):
         """The output folder stops taking data at step 3: a disk that fills up (a small tmpfs)."""
@@ -117,17 +202,7 @@ class InjectedFaults(unittest.TestCase):
                                           stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                           env=environment(disk))
                 out = disk / "faults"
-                progress = out / "progress" / "mechanics_fsi_solver.json"
-                deadline = time.time() + 300
-                while time.time() < deadline and launch.poll() is None:
-                    try:
-                        # The time loop's progress (6 steps), not the ramp's (thousandths of the load).
-                        state = json.loads(progress.read_text())
-                        if state["steps"] == 6 and state["step"] >= 3:
-                            break
-                    except (OSError, ValueError, KeyError):
-                        pass
-                    time.sleep(0.1)
+                wait_for_step(launch, out, 3, 6)
                 with open(disk / "filler", "wb") as filler:
                     try:
                         while True:
