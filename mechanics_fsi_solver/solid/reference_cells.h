@@ -59,6 +59,8 @@ namespace heart::mechanics
     unsigned int node(unsigned int i) const { return nodes[i]; }
     const dealii::Point<3> &unit_point(unsigned int q) const { return units[q]; }
 
+    /// The global DoFs of the positions positions() refers to.
+    const std::vector<dealii::types::global_dof_index> &gathered_dofs() const { return relevant_dofs; }
     /// The relevant entries of a ghosted vector, in the order positions() refers to.
     void gather(const dealii::PETScWrappers::MPI::Vector &ghosted, std::vector<double> &values) const;
 

@@ -28,7 +28,9 @@ namespace heart::mechanics
     , tangent(comm, solid.state().locally_owned_elements(), solid.cell_dofs(), solid.dofs_per_cell(), 3)
     , linear(comm, tangent, solid.owned_nodes(), parameters.linear_solver, "mechanics")
     , newton(solid, tangent, linear, solid.owned_vector(), settings(parameters), timers)
-  {}
+  {
+    linear.add_low_rank(solid.tangent_low_rank());
+  }
 
   bool SolidDriver::attempt(NewtonRecord &record, bool in_step)
   {

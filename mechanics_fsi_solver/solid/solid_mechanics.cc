@@ -453,12 +453,13 @@ namespace heart::mechanics
   {
     // The traction p |J F^-T N| v_base dA; its residual is -∫ p |J F^-T N| v_base · φ_i. The
     // tangent has the local derivative d|J F^-T N|[G_j] = J (tr(F^-1 G_j) m - (F^-T N · F^-T
-    // ∇N_j) (F^-T N)_cj / m), m = |F^-T N|. v_base's own derivative couples every base DoF to
-    // every rim DoF (a dense block) and is left out: v_base is evaluated anew with every
-    // residual, and Newton converges linearly in that part.
-    const unsigned int n = fe().n_dofs_per_cell();
-    Tensor<2, 3>       FiT;
-    Tensor<1, 3>       FiTN;
+    // ∇N_j) (F^-T N)_cj / m), m = |F^-T N|, and v_base's own derivative, which couples every
+    // base DoF to every endocardial one: that part is the low-rank term, with
+    // ∂R_i/∂v_c = -∫ p |J F^-T N| φ_i δ(c, c_i) here.
+    const unsigned int  n = fe().n_dofs_per_cell();
+    Tensor<2, 3>        FiT;
+    Tensor<1, 3>        FiTN;
+    std::vector<double> du(with_tangent ? 3 * n : 0, 0.0);
     for (unsigned int q = 0; q < face.n_points(); ++q)
     {
       const double J     = face_map(face, q, FiT, FiTN);
@@ -470,44 +471,126 @@ namespace heart::mechanics
         const double phi = face_phi[i];
         if (phi == 0)
           continue;
-        const double traction = scale * phi * v_base[reference.component(i)];
+        const unsigned int ci       = reference.component(i);
+        const double       traction = scale * phi * v_base[ci];
         R(i) -= traction * J * m;
         if (!with_tangent)
           continue;
+        du[ci * n + i] -= scale * phi * J * m;
         for (unsigned int j = 0; j < n; ++j)
           K(i, j) -= traction * J *
                      (face_trace[j] * m - (FiTN * face_FiTg[j]) * FiTN[reference.component(j)] / m);
       }
     }
+    for (unsigned int c = 0; c < 3 && with_tangent; ++c)
+      add_to(slot_u + c, face.cell, du.data() + c * n);
   }
 
-  Tensor<1, 3> SolidMechanics::base_direction()
+  void SolidMechanics::add_to(unsigned int slot, unsigned int cell, const double *values)
   {
-    // [∫_endo J F^-T N dA, ∫_base |J F^-T N| dA] over the locally owned faces, then summed.
+    const unsigned int *at     = reference.positions(cell);
+    double             *sums   = base_sums.data() + slot * gathered_now.size();
+    for (unsigned int i = 0; i < fe().n_dofs_per_cell(); ++i)
+      sums[at[i]] += values[i];
+  }
+
+  void SolidMechanics::flush(unsigned int slot, dealii::PETScWrappers::MPI::Vector &into) const
+  {
+    const auto first = base_sums.begin() + slot * gathered_now.size();
+    into.add(reference.gathered_dofs(), std::vector<double>(first, first + gathered_now.size()));
+    into.compress(dealii::VectorOperation::add);
+  }
+
+  void SolidMechanics::finish_base_term()
+  {
+    // A clamped DoF does not move: its row and column of the tangent are the identity's.
+    const std::vector<dealii::types::global_dof_index> clamped(fixed.begin(), fixed.end());
+    const std::vector<double>                          zeros(clamped.size(), 0.0);
+    for (unsigned int c = 0; c < 3; ++c)
+    {
+      flush(slot_u + c, base_term.u[c]);
+      for (auto *vector : {&base_term.u[c], &base_term.v[c]})
+      {
+        vector->set(clamped, zeros);
+        vector->compress(dealii::VectorOperation::insert);
+      }
+    }
+  }
+
+  void SolidMechanics::start_base_term()
+  {
+    if (base_term.u.empty())
+    {
+      base_term.u.assign(3, owned_vector());
+      base_term.v.assign(3, owned_vector());
+      base_area_derivative = owned_vector();
+    }
+    for (unsigned int c = 0; c < 3; ++c)
+      base_term.u[c] = 0, base_term.v[c] = 0;
+    base_area_derivative = 0;
+    base_sums.assign(n_base_slots * gathered_now.size(), 0.0);
+  }
+
+  Tensor<1, 3> SolidMechanics::base_direction(bool derivative)
+  {
+    // v = a / A, a = ∫_endo J F^-T N dA, A = ∫_base |J F^-T N| dA over the locally owned faces,
+    // then summed; with the derivative, ∂v/∂d = (∂a/∂d - v ∂A/∂d) / A from the pieces of
+    // d(J F^-T N) (assemble_pressure's) and d|J F^-T N| (assemble_base's).
     std::array<double, 4> sums{};
     Tensor<2, 3>          FiT;
     Tensor<1, 3>          FiTN;
+    const unsigned int    n = fe().n_dofs_per_cell();
+    std::vector<double>   da(derivative ? 3 * n : 0), dA(derivative ? n : 0);
     for (const auto &face : loaded_faces)
     {
       const bool endo = face.data.id == parameters.base_endocardium, base = int(face.data.id) == parameters.base;
       if (!endo && !base)
         continue;
       const unsigned int *at = reference.positions(face.data.cell);
-      for (unsigned int i = 0; i < fe().n_dofs_per_cell(); ++i)
+      for (unsigned int i = 0; i < n; ++i)
         cell_now[i] = gathered_now[at[i]];
+      std::fill(da.begin(), da.end(), 0.0);
+      std::fill(dA.begin(), dA.end(), 0.0);
       for (unsigned int q = 0; q < face.data.n_points(); ++q)
       {
         const double J = face_map(face.data, q, FiT, FiTN) * face.data.JxW[q];
+        const double m = FiTN.norm();
         for (unsigned int c = 0; c < 3 && endo; ++c)
           sums[c] += J * FiTN[c];
-        sums[3] += base ? J * FiTN.norm() : 0.0;
+        sums[3] += base ? J * m : 0.0;
+        if (!derivative)
+          continue;
+        face_derivative_pieces(face.data, q, FiT);
+        for (unsigned int j = 0; j < n; ++j)
+        {
+          const double cj = FiTN[reference.component(j)];
+          for (unsigned int c = 0; c < 3 && endo; ++c)
+            da[c * n + j] += J * (face_trace[j] * FiTN[c] - face_FiTg[j][c] * cj);
+          if (base)
+            dA[j] += J * (face_trace[j] * m - (FiTN * face_FiTg[j]) * cj / m);
+        }
       }
+      for (unsigned int c = 0; c < 3 && derivative && endo; ++c)
+        add_to(slot_area_vector + c, face.data.cell, da.data() + c * n);
+      if (derivative && base)
+        add_to(slot_area, face.data.cell, dA.data());
     }
     MPI_Allreduce(MPI_IN_PLACE, sums.data(), 4, MPI_DOUBLE, MPI_SUM, comm);
     if (!(sums[3] > 0))
       throw RunError("mechanics: the energy-consistent base (boundary " + std::to_string(parameters.base) +
                      ") has no area in the current configuration");
-    return Tensor<1, 3>({sums[0] / sums[3], sums[1] / sums[3], sums[2] / sums[3]});
+    const Tensor<1, 3> v({sums[0] / sums[3], sums[1] / sums[3], sums[2] / sums[3]});
+    if (derivative)
+    {
+      flush(slot_area, base_area_derivative);
+      for (unsigned int c = 0; c < 3; ++c)
+      {
+        flush(slot_area_vector + c, base_term.v[c]);
+        base_term.v[c].add(-v[c], base_area_derivative);
+        base_term.v[c] *= 1 / sums[3];
+      }
+    }
+    return v;
   }
 
   void SolidMechanics::assemble_robin(const LoadedFace &face, bool with_tangent, dealii::FullMatrix<double> &K,
@@ -566,7 +649,12 @@ namespace heart::mechanics
     const auto   endo_pressure = parameters.pressure.find(parameters.base_endocardium);
     const double base_pressure =
       parameters.base >= 0 && endo_pressure != parameters.pressure.end() ? load * endo_pressure->second : 0.0;
-    const Tensor<1, 3> v_base = base_pressure != 0 ? base_direction() : Tensor<1, 3>();
+    if (with_tangent) // a residual alone leaves the last tangent's term to its solve
+      base_term.active = base_pressure != 0;
+    const bool base_tangent = with_tangent && base_pressure != 0;
+    if (base_tangent)
+      start_base_term();
+    const Tensor<1, 3> v_base = base_pressure != 0 ? base_direction(base_tangent) : Tensor<1, 3>();
     auto               face   = loaded_faces.begin();
     for (unsigned int k = 0; k < reference.n_cells(); ++k)
     {
@@ -591,6 +679,8 @@ namespace heart::mechanics
       }
       placement.add_cell(k, n, reference.dofs(k), R.begin(), with_tangent ? &K(0, 0) : nullptr, residual, jacobian);
     }
+    if (base_tangent)
+      finish_base_term();
     return inverted;
   }
 

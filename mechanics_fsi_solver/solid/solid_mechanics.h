@@ -98,6 +98,10 @@ namespace heart::mechanics
     std::string add_cells(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian,
                           const BlockPlacement &placement);
     std::string when() const;
+    /// The part of the last tangent that is not a sum of cell matrices (active with an
+    /// energy-consistent base): v_base depends on every endocardial and base DoF, and the base's
+    /// traction on v_base, so ∂R/∂d gets Σ_c u_c g_cᵀ with u_c = ∂R/∂v_c and g_c = ∂v_c/∂d.
+    const LowRankTerm &tangent_low_rank() const { return base_term; }
     /// The clamped DoFs this rank owns.
     const std::vector<PetscInt> &fixed_dofs() const { return fixed; }
     /// The displacement space (its DoFs, owned and relevant sets).
@@ -213,11 +217,30 @@ namespace heart::mechanics
     /// The per-DoF pieces of d(J F^-T N)[G_j] = J (tr(F^-1 G_j) F^-T N - F^-T G_jᵀ F^-T N),
     /// G_j = e_cj ⊗ ∇N_j, at face point q: N_j, tr(F^-1 G_j) and F^-T ∇N_j, into the scratch.
     void face_derivative_pieces(const ReferenceFace &face, unsigned int q, const Tensor<2, 3> &FiT);
-    /// The base's traction p |J F^-T N| v_base on a face of the cell whose values are in cell_now.
+    /// The base's traction p |J F^-T N| v_base on a face of the cell whose values are in cell_now;
+    /// with the tangent also its part of base_term.u.
     void assemble_base(const ReferenceFace &face, double p, const Tensor<1, 3> &v_base, bool with_tangent,
                        dealii::FullMatrix<double> &K, dealii::Vector<double> &R);
-    /// v_base at the current d, from gathered_now (collective).
-    Tensor<1, 3> base_direction();
+    /// v_base at the current d, from gathered_now (collective); with `derivative` also
+    /// base_term.v = ∂v_base/∂d.
+    Tensor<1, 3> base_direction(bool derivative);
+    /// The base term's vectors are summed on this rank first, at the gathered positions (slots:
+    /// u_0..2, ∂a_0..2/∂d, ∂A/∂d), and added to the distributed vectors in one call each.
+    enum BaseSlot : unsigned int
+    {
+      slot_u = 0,
+      slot_area_vector = 3,
+      slot_area = 6,
+      n_base_slots = 7
+    };
+    /// Zeroes the rank's sums for the next tangent.
+    void start_base_term();
+    /// Adds a cell's values (n_dofs_per_cell of them) to the rank's sums of `slot`.
+    void add_to(unsigned int slot, unsigned int cell, const double *values);
+    /// The rank's sums of `slot` into `into`, summed over the ranks (collective).
+    void flush(unsigned int slot, dealii::PETScWrappers::MPI::Vector &into) const;
+    /// u into base_term, and the clamped DoFs out of base_term (collective).
+    void finish_base_term();
     /// The rim's owned DoF triples (x of each), and how many rim vertices there are in all.
     void find_rim();
     /// Cell k's values of d, d^n and d^{n-1} into cell_now, cell_previous, cell_older.
@@ -259,6 +282,9 @@ namespace heart::mechanics
     ReferenceCells                                       reference;
     /// Boundary faces (reference cell, face) that can carry a pressure or a spring.
     std::vector<LoadedFace>                              loaded_faces;
+    LowRankTerm                                          base_term;
+    dealii::PETScWrappers::MPI::Vector                   base_area_derivative; ///< ∂(∫_base |J F^-T N| dA)/∂d
+    std::vector<double>                                  base_sums; ///< n_base_slots x the gathered positions
     /// d, d^n and d^{n-1} at the locally relevant DoFs, gathered once per assembly.
     std::vector<double>                                  gathered_now, gathered_previous, gathered_older;
     /// Scratch, sized once (no allocation in the cell loop): one cell's DoF values, its DoFs,
