@@ -7,8 +7,10 @@ replays its recorded inputs alone."""
 
 import csv
 import json
+import re
 import subprocess
 import unittest
+from pathlib import Path
 
 from support import BUILD, LAUNCHER, SAME_RANKS_REPLAY, TemporaryFolder, environment, replay_difference, run
 from test_fluid import PYTHON, shipped_builder, shipped_scene
@@ -70,11 +72,15 @@ class LeftHeart(unittest.TestCase):
             # the tube), and the last-bit differences of hypre and MUMPS on OpenBLAS between runs
             # (support.SAME_RANKS_REPLAY) grow along them: two replays differ from each other by
             # 2e-9 to 9e-9 of d on Σ, as much as from the recording, so it is held to 1e-7.
-            for program, ranks, channel, tolerance in (("mechanics_fsi_solver", 2, "d_Sigma", 1e-7),
-                                                       ("ep_solver", 1, "T_act", SAME_RANKS_REPLAY),
-                                                       ("ale_solver", 1, "d_ALE", SAME_RANKS_REPLAY),
-                                                       ("circulation_solver", 1, "p_in", SAME_RANKS_REPLAY)):
-                command = ["mpirun", "--oversubscribe", "--bind-to", "none", "-np", str(ranks),
+            # Each on the scene's rank count.
+            ranks = dict((who.strip(), n) for who, n in
+                         (entry.split(":") for entry in re.search(r"set Participants\s*=\s*(.*)",
+                                                                   Path(path).read_text()).group(1).split(",")))
+            for program, who, channel, tolerance in (("mechanics_fsi_solver", "mechanics", "d_Sigma", 1e-7),
+                                                     ("ep_solver", "ep", "T_act", SAME_RANKS_REPLAY),
+                                                     ("ale_solver", "ale", "d_ALE", SAME_RANKS_REPLAY),
+                                                     ("circulation_solver", "circulation", "p_in", SAME_RANKS_REPLAY)):
+                command = ["mpirun", "--oversubscribe", "--bind-to", "none", "-np", ranks[who],
                            str(BUILD / "bin" / program), str(path), "--replay", str(out / "recording")]
                 done = subprocess.run(command, env=environment(tmp), capture_output=True, text=True, timeout=600)
                 self.assertEqual(done.returncode, 0, program + done.stdout[-3000:] + done.stderr[-3000:])
