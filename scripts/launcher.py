@@ -253,9 +253,15 @@ def stop_hung_launch(process, program, message, participants):
     sys.stderr.write(f"\nerror: participant '{who}' ({program}) hangs: {message}\n"
                      "ending the launch\n")
     sys.stderr.flush()
+    end_launch(process)
+
+
+def end_launch(process, seconds=5):
+    """SIGTERM to mpirun (which passes it on to every program), SIGKILL if it is still there
+    after `seconds`."""
     process.terminate()
     try:
-        process.wait(timeout=5)
+        process.wait(timeout=seconds)
     except subprocess.TimeoutExpired:
         process.kill()
         process.wait()
@@ -463,7 +469,7 @@ class StopRequest:
     within STOP_PATIENCE seconds (a long set-up phase has no step end), end the launch at once."""
 
     def __init__(self, process):
-        self.process, self.signal, self.since, self.ended = process, None, None, None
+        self.process, self.signal, self.since = process, None, None
 
     def __enter__(self):
         self.previous = {s: signal.signal(s, self.ask) for s in (signal.SIGINT, signal.SIGTERM)}
@@ -483,19 +489,13 @@ class StopRequest:
         self.process.send_signal(signal.SIGUSR1)
 
     def watch(self):
-        if self.since is None:
-            return
-        waited = time.monotonic() - self.since
-        if self.ended is None and waited > STOP_PATIENCE:
+        if self.since is not None and time.monotonic() - self.since > STOP_PATIENCE:
             self.end(f"the programs did not reach a step end within {STOP_PATIENCE:.0f} s")
-        elif self.ended is not None and time.monotonic() - self.ended > 10:
-            self.process.kill()
 
     def end(self, why):
         sys.stderr.write(f"\nending the launch: {why}\n")
         sys.stderr.flush()
-        self.ended = time.monotonic()
-        self.process.terminate()
+        end_launch(self.process, seconds=10)
 
     def report(self, out, participants, scene_file):
         """What the stop left: the newest step all programs have a checkpoint of."""

@@ -497,6 +497,7 @@ namespace heart::mechanics
   void SolidMechanics::flush(unsigned int slot, dealii::PETScWrappers::MPI::Vector &into) const
   {
     const auto first = base_sums.begin() + slot * gathered_now.size();
+    into = 0;
     into.add(reference.gathered_dofs(), std::vector<double>(first, first + gathered_now.size()));
     into.compress(dealii::VectorOperation::add);
   }
@@ -525,9 +526,6 @@ namespace heart::mechanics
       base_term.v.assign(3, owned_vector());
       base_area_derivative = owned_vector();
     }
-    for (unsigned int c = 0; c < 3; ++c)
-      base_term.u[c] = 0, base_term.v[c] = 0;
-    base_area_derivative = 0;
     base_sums.assign(n_base_slots * gathered_now.size(), 0.0);
   }
 

@@ -233,11 +233,11 @@ namespace heart::mechanics
       slot_area = 6,
       n_base_slots = 7
     };
-    /// Zeroes the rank's sums for the next tangent.
+    /// Zeroes the rank's sums for the next tangent (and makes the vectors, once).
     void start_base_term();
     /// Adds a cell's values (n_dofs_per_cell of them) to the rank's sums of `slot`.
     void add_to(unsigned int slot, unsigned int cell, const double *values);
-    /// The rank's sums of `slot` into `into`, summed over the ranks (collective).
+    /// `into` becomes the rank's sums of `slot`, summed over the ranks (collective).
     void flush(unsigned int slot, dealii::PETScWrappers::MPI::Vector &into) const;
     /// u into base_term, and the clamped DoFs out of base_term (collective).
     void finish_base_term();
