@@ -19,7 +19,7 @@ target_link_libraries(heart_common coupling_lib heart_mesh)
 deal_ii_setup_target(heart_common)
 
 # The systems of the field blocks (mechanics_fsi_solver, ale_solver): the PETSc matrix of dense
-# cell blocks, Newton, and the AMG/LU solver of displacement fields.
+# cell blocks (ep_solver's matrices too), Newton, and the AMG/LU solver of displacement fields.
 add_library(heart_system STATIC
   block_linear_solver.cc
   cell_matrix.cc

@@ -22,7 +22,24 @@ namespace heart
   CellMatrix::CellMatrix(MPI_Comm comm, const dealii::IndexSet &owned, const std::vector<Segment> &segments,
                          unsigned int block_size)
   {
-    const PetscInt        n_local = owned.n_elements(), n = owned.size();
+    const PetscInt n_local = owned.n_elements(), n = owned.size();
+    check_petsc(MatCreate(comm, &matrix), "MatCreate");
+    check_petsc(MatSetSizes(matrix, n_local, n_local, n, n), "MatSetSizes");
+    check_petsc(MatSetType(matrix, MATAIJ), "MatSetType");
+    check_petsc(MatSetBlockSize(matrix, PetscInt(block_size)), "MatSetBlockSize");
+    set_positions(segments);
+  }
+
+  CellMatrix::CellMatrix(Mat existing, const std::vector<dealii::types::global_dof_index> &cell_dofs,
+                         unsigned int dofs_per_cell)
+    : matrix(existing)
+    , owned_matrix(false)
+  {
+    set_positions({{&cell_dofs, dofs_per_cell}});
+  }
+
+  void CellMatrix::set_positions(const std::vector<Segment> &segments)
+  {
     std::vector<PetscInt> rows, columns;
     for (const Segment &s : segments)
     {
@@ -40,17 +57,13 @@ namespace heart
           }
     }
     block_values.assign(rows.size(), 0.0);
-    check_petsc(MatCreate(comm, &matrix), "MatCreate");
-    check_petsc(MatSetSizes(matrix, n_local, n_local, n, n), "MatSetSizes");
-    check_petsc(MatSetType(matrix, MATAIJ), "MatSetType");
-    check_petsc(MatSetBlockSize(matrix, PetscInt(block_size)), "MatSetBlockSize");
     check_petsc(MatSetPreallocationCOO(matrix, PetscCount(rows.size()), rows.data(), columns.data()),
                 "MatSetPreallocationCOO");
   }
 
   CellMatrix::~CellMatrix()
   {
-    if (matrix)
+    if (matrix && owned_matrix)
       MatDestroy(&matrix);
   }
 
@@ -76,9 +89,14 @@ namespace heart
     jacobian->set_cell(segment, k, K);
   }
 
-  void CellMatrix::finish(const std::vector<PetscInt> &fixed, dealii::PETScWrappers::MPI::Vector &rhs)
+  void CellMatrix::sum_cells()
   {
     check_petsc(MatSetValuesCOO(matrix, block_values.data(), INSERT_VALUES), "MatSetValuesCOO");
+  }
+
+  void CellMatrix::finish(const std::vector<PetscInt> &fixed, dealii::PETScWrappers::MPI::Vector &rhs)
+  {
+    sum_cells();
     Vec diagonal;
     check_petsc(MatCreateVecs(matrix, &diagonal, nullptr), "MatCreateVecs");
     check_petsc(MatGetDiagonal(matrix, diagonal), "MatGetDiagonal");

@@ -37,6 +37,11 @@ namespace heart
     };
     CellMatrix(MPI_Comm comm, const dealii::IndexSet &owned, const std::vector<Segment> &segments,
                unsigned int block_size);
+    /// Fills a matrix made elsewhere (a deal.II one, so that its solvers and preconditioners
+    /// apply) with the blocks of these cells; the matrix is not owned. Its pattern becomes the
+    /// cells' (MatSetPreallocationCOO replaces the one it was made with).
+    CellMatrix(Mat existing, const std::vector<dealii::types::global_dof_index> &cell_dofs,
+               unsigned int dofs_per_cell);
     ~CellMatrix();
     CellMatrix(const CellMatrix &) = delete;
     CellMatrix &operator=(const CellMatrix &) = delete;
@@ -51,11 +56,17 @@ namespace heart
     /// distort the spectrum the preconditioners see; their right-hand side entries become zero
     /// (homogeneous increments).
     void finish(const std::vector<PetscInt> &fixed, dealii::PETScWrappers::MPI::Vector &rhs);
+    /// Sums the blocks (also into rows another rank owns); the matrix is then assembled.
+    void sum_cells();
 
     Mat petsc() const { return matrix; }
 
   private:
+    /// Where every block entry goes (the COO positions), given to the matrix once.
+    void set_positions(const std::vector<Segment> &segments);
+
     Mat                 matrix = nullptr;
+    bool                owned_matrix = true;
     std::vector<double>       block_values; ///< the cells' blocks, in the order given to the constructor
     std::vector<std::size_t>  segment_start;    ///< of each segment in block_values
     std::vector<unsigned int> entries_per_cell; ///< of each segment

@@ -35,7 +35,7 @@ target_compile_options(activation_models PRIVATE ${IONIC_MODELS_OPTIMISATION})
 # The monodomain and the tissue-level force generation (deal.II), and the ep_solver program.
 add_library(monodomain STATIC monodomain.cc force_generation.cc)
 target_include_directories(monodomain PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(monodomain ionic_models activation_models heart_common)
+target_link_libraries(monodomain ionic_models activation_models heart_system)
 deal_ii_setup_target(monodomain)
 
 add_executable(ep_solver ep_solver.cc single_sarcomere_scene.cc mechanics_link.cc)

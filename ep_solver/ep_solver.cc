@@ -844,6 +844,7 @@ namespace heart::ep
           1e9 * ionic.seconds * ranks / (double(model.n_dofs()) * steps * model.n_substeps()));
     s.add("solve_ms_per_step", 1e3 * solve.seconds / steps);
     s.add("cg_iterations_last_step", double(model.last_iterations()));
+    s.add("cg_iterations_per_substep", model.mean_iterations());
     s.merge_into(context.summary_file());
   }
 } // namespace heart::ep

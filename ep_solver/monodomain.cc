@@ -23,6 +23,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 
 namespace heart::ep
 {
@@ -132,8 +133,6 @@ namespace heart::ep
   void Monodomain::rebuild_operators()
   {
     Timers::Scope scope(timers.section("assembly and preconditioner"));
-    system_matrix = 0;
-    mass_matrix   = 0;
     lumped_mass   = 0;
     stimulus_load = 0;
     assemble(dt);
@@ -208,9 +207,16 @@ namespace heart::ep
     dealii::DynamicSparsityPattern dsp(relevant());
     dealii::DoFTools::make_sparsity_pattern(dof_handler(), dsp);
     dealii::SparsityTools::distribute_sparsity_pattern(dsp, owned(), comm, relevant());
+    integrate_reference();
     system_matrix.reinit(owned(), owned(), dsp, comm);
-    mass_matrix.reinit(owned(), owned(), dsp, comm);
+    system_cells = std::make_unique<CellMatrix>(system_matrix.petsc_matrix(), reference.dofs, reference.n);
+    if (!parameters.lumped_mass)
+      {
+        mass_matrix.reinit(owned(), owned(), dsp, comm);
+        mass_cells = std::make_unique<CellMatrix>(mass_matrix.petsc_matrix(), reference.dofs, reference.n);
+      }
     v.reinit(owned(), comm);
+    previous_v.reinit(owned(), comm);
     rhs.reinit(owned(), comm);
     work.reinit(owned(), comm);
     lumped_mass.reinit(owned(), comm);
@@ -237,9 +243,12 @@ namespace heart::ep
     I_stim.assign(n, 0.0);
     for (std::size_t i = 0; i < n; ++i)
       I_app_shape[i] = stimulus.shape_at(points[i]);
-    LocalArray vl(v);
-    for (std::size_t i = 0; i < n; ++i)
-      vl[i] = 1e-3 * v_mV[i];
+    {
+      LocalArray vl(v);
+      for (std::size_t i = 0; i < n; ++i)
+        vl[i] = 1e-3 * v_mV[i];
+    }
+    previous_v = v;
   }
 
   unsigned long Monodomain::n_stimulated() const
@@ -251,102 +260,121 @@ namespace heart::ep
     return total;
   }
 
-  void Monodomain::assemble(double step)
+  void Monodomain::integrate_reference()
   {
     const dealii::QGaussSimplex<3> quadrature(parameters.degree + 1);
     // The stimulus shape (a box edge, a narrow Gaussian) needs more points than the matrices.
     const dealii::QGaussSimplex<3> fine(4);
+    dealii::FEValues<3>            values(mapping(), fe(), quadrature,
+                               dealii::update_values | dealii::update_gradients | dealii::update_JxW_values);
     dealii::FEValues<3>            load_values(mapping(), fe(), fine,
                                     dealii::update_values | dealii::update_quadrature_points |
                                       dealii::update_JxW_values);
-    std::vector<double>            cell_load(fe().n_dofs_per_cell());
-    dealii::FEValues<3>            values(mapping(), fe(), quadrature,
-                               dealii::update_values | dealii::update_gradients |
-                                 dealii::update_JxW_values);
-    const unsigned int             n = fe().n_dofs_per_cell();
-    dealii::FullMatrix<double>     cell_A(n, n), cell_M(n, n);
+    const unsigned int             n = fe().n_dofs_per_cell(), n_q = quadrature.size();
+    const std::vector<FibreFrame> &frames = fibre_frames(quadrature);
+    reference = ReferenceIntegrals{n, n_q, {}, {}, {}, {}, {}};
     std::vector<dealii::types::global_dof_index> indices(n);
-    // Geometric feedback: every term is integrated over the reference configuration, the
-    // mass-type ones weighted by J = det F; F is uniform (a prescribed deformation) or per cell
-    // (from a displacement field).
-    if (!(dealii::determinant(parameters.F) > 0))
-      throw InputError("Electrophysiology/Deformation gradient: det F = " + std::to_string(dealii::determinant(parameters.F)) +
-                       " is not positive (an inverted configuration)");
-    const std::vector<FibreFrame>           &frames = fibre_frames(quadrature);
-    std::vector<Tensor<1, 3>>                DG(n);
-    std::vector<double>                      row_sums(n);
-    const double a = parameters.chi * parameters.Cm / step;
-    // The stimulus load scales with J per cell: its reference part, on the fine rule, is
-    // integrated at the first assembly only.
-    const bool first = reference_load.empty();
-    std::size_t k = 0;
     for (const auto &cell : dof_handler().active_cell_iterators())
       if (cell->is_locally_owned())
         {
           values.reinit(cell);
-          const FibreFrame   *frame = &frames[cell->active_cell_index() * quadrature.size()];
-          const Tensor<2, 3> &F     = deformation(cell);
-          const double        J = dealii::determinant(F);
-          cell_A = 0;
-          cell_M = 0;
-          for (unsigned int q = 0; q < quadrature.size(); ++q)
-            {
-            const auto  &[f0, s0, n0] = frame[q];
-            const Tensor<2, 3> D = reference_diffusion_tensor(parameters.sigma, F, f0, s0, n0);
-            const double dx = values.JxW(q);
+          cell->get_dof_indices(indices);
+          reference.dofs.insert(reference.dofs.end(), indices.begin(), indices.end());
+          for (unsigned int i = 0; i < n; ++i)
             for (unsigned int j = 0; j < n; ++j)
-              DG[j] = D * values.shape_grad(j, q) * dx;
-            // Both matrices are symmetric (D is): the upper triangle, mirrored below.
-            for (unsigned int i = 0; i < n; ++i)
               {
-                const double      Ni = J * values.shape_value(i, q) * dx;
-                const Tensor<1, 3> &gi = values.shape_grad(i, q);
-                for (unsigned int j = i; j < n; ++j)
+                double m = 0;
+                for (unsigned int q = 0; q < n_q; ++q)
+                  m += values.shape_value(i, q) * values.shape_value(j, q) * values.JxW(q);
+                reference.mass.push_back(m);
+              }
+          const FibreFrame *frame = &frames[cell->active_cell_index() * n_q];
+          for (unsigned int q = 0; q < n_q; ++q)
+            {
+              reference.weights.push_back(values.JxW(q));
+              for (const Tensor<1, 3> &a : frame[q])
+                for (unsigned int j = 0; j < n; ++j)
+                  reference.derivatives.push_back(values.shape_grad(j, q) * a);
+            }
+          load_values.reinit(cell);
+          double *b = &*reference.load.insert(reference.load.end(), n, 0.0);
+          for (unsigned int q = 0; q < fine.size(); ++q)
+            if (const double shape = stimulus.shape_at(load_values.quadrature_point(q)); shape > 0)
+              for (unsigned int i = 0; i < n; ++i)
+                b[i] += shape * load_values.shape_value(i, q) * load_values.JxW(q);
+        }
+  }
+
+  void Monodomain::assemble(double step)
+  {
+    // Geometric feedback: every term is integrated over the reference configuration, the
+    // mass-type ones weighted by J = det F; F is uniform (a prescribed deformation) or per cell
+    // (from a displacement field). The diffusion tensor pulled back, J F^-1 D_m(F) F^-T with
+    // D_m = sum_i sigma_i (F a_i)(F a_i)^T / |F a_i|^2 (the reference paper's eq. (conductivity)),
+    // is J sum_i sigma_i a_i a_i^T / |F a_i|^2: the cell's stiffness is a sum of the outer
+    // products of the stored derivatives along a_i, weighted per point and direction.
+    if (!(dealii::determinant(parameters.F) > 0))
+      throw InputError("Electrophysiology/Deformation gradient: det F = " + std::to_string(dealii::determinant(parameters.F)) +
+                       " is not positive (an inverted configuration)");
+    const unsigned int             n = reference.n, n_q = reference.n_q;
+    const std::vector<FibreFrame> &frames = fibre_frames(dealii::QGaussSimplex<3>(parameters.degree + 1));
+    const double                   sigma[3] = {parameters.sigma.longitudinal, parameters.sigma.transversal,
+                                               parameters.sigma.normal};
+    const double                   a        = parameters.chi * parameters.Cm / step;
+    std::vector<double>            cell_A(n * n), cell_M(n * n), cell_b(n);
+    std::size_t                    k = 0;
+    for (const auto &cell : dof_handler().active_cell_iterators())
+      if (cell->is_locally_owned())
+        {
+          const Tensor<2, 3> &F     = deformation(cell);
+          const double        J     = dealii::determinant(F);
+          const FibreFrame   *frame = &frames[cell->active_cell_index() * n_q];
+          const double       *g     = &reference.derivatives[k * n_q * 3 * n];
+          std::fill(cell_A.begin(), cell_A.end(), 0.0);
+          // The upper triangle, mirrored below (the matrices are symmetric).
+          for (unsigned int q = 0; q < n_q; ++q)
+            for (unsigned int d = 0; d < 3; ++d, g += n)
+              {
+                const double w = J * sigma[d] / (F * frame[q][d]).norm_square() * reference.weights[k * n_q + q];
+                for (unsigned int i = 0; i < n; ++i)
                   {
-                    const double m = Ni * values.shape_value(j, q);
-                    cell_M(i, j) += m;
-                    cell_A(i, j) += (parameters.lumped_mass ? 0.0 : a * m) + gi * DG[j];
+                    const double wg = w * g[i];
+                    for (unsigned int j = i; j < n; ++j)
+                      cell_A[i * n + j] += wg * g[j];
                   }
               }
-            }
           for (unsigned int i = 0; i < n; ++i)
             for (unsigned int j = 0; j < i; ++j)
-              {
-                cell_M(i, j) = cell_M(j, i);
-                cell_A(i, j) = cell_A(j, i);
-              }
-          for (unsigned int i = 0; i < n; ++i)
+              cell_A[i * n + j] = cell_A[j * n + i];
+          const double *M = &reference.mass[k * n * n];
+          const auto   *dofs = &reference.dofs[k * n];
+          if (parameters.lumped_mass)
             {
-              row_sums[i] = 0;
-              for (unsigned int j = 0; j < n; ++j)
-                row_sums[i] += cell_M(i, j);
-              if (parameters.lumped_mass)
-                cell_A(i, i) += a * row_sums[i];
-            }
-          if (first)
-            {
-              load_values.reinit(cell);
-              std::fill(cell_load.begin(), cell_load.end(), 0.0);
-              for (unsigned int q = 0; q < fine.size(); ++q)
+              for (unsigned int i = 0; i < n; ++i)
                 {
-                  const double shape = stimulus.shape_at(load_values.quadrature_point(q));
-                  if (shape > 0)
-                    for (unsigned int i = 0; i < n; ++i)
-                      cell_load[i] += shape * load_values.shape_value(i, q) * load_values.JxW(q);
+                  cell_b[i] = J * std::accumulate(M + i * n, M + (i + 1) * n, 0.0);
+                  cell_A[i * n + i] += a * cell_b[i];
                 }
-              reference_load.insert(reference_load.end(), cell_load.begin(), cell_load.end());
+              lumped_mass.add(n, dofs, cell_b.data());
             }
+          else
+            {
+              for (unsigned int e = 0; e < n * n; ++e)
+                {
+                  cell_M[e] = J * M[e];
+                  cell_A[e] += a * cell_M[e];
+                }
+              mass_cells->set_cell(k, cell_M.data());
+            }
+          system_cells->set_cell(k, cell_A.data());
           for (unsigned int i = 0; i < n; ++i)
-            cell_load[i] = J * reference_load[k * n + i];
+            cell_b[i] = J * reference.load[k * n + i];
+          stimulus_load.add(n, dofs, cell_b.data());
           ++k;
-          cell->get_dof_indices(indices);
-          stimulus_load.add(indices, cell_load);
-          system_matrix.add(indices, cell_A);
-          mass_matrix.add(indices, cell_M);
-          lumped_mass.add(indices, row_sums);
         }
-    system_matrix.compress(dealii::VectorOperation::add);
-    mass_matrix.compress(dealii::VectorOperation::add);
+    system_cells->sum_cells();
+    if (mass_cells)
+      mass_cells->sum_cells();
     lumped_mass.compress(dealii::VectorOperation::add);
     stimulus_load.compress(dealii::VectorOperation::add);
   }
@@ -363,9 +391,12 @@ namespace heart::ep
       for (unsigned int k = 0; k < state.size(); ++k)
         (*states)[k][i] = state[k];
     }
-    LocalArray vl(v);
-    for (std::size_t i = 0; i < n; ++i)
-      vl[i] = 1e-3 * V;
+    {
+      LocalArray vl(v);
+      for (std::size_t i = 0; i < n; ++i)
+        vl[i] = 1e-3 * V;
+    }
+    previous_v = v;
   }
 
   std::vector<double> Monodomain::calcium() const
@@ -410,6 +441,11 @@ namespace heart::ep
     }
     {
       Timers::Scope                        scope(timers.section("linear solve (CG)"));
+      // CG starts from the linear extrapolation 2 v^n - v^{n-1}: away from the fronts v^{n+1}
+      // is that to O(dt^2), and the initial residual is smaller than from v^n.
+      work = v;
+      v.sadd(2.0, -1.0, previous_v);
+      previous_v = work;
       dealii::SolverControl                control(1000, parameters.solver_tolerance * rhs.l2_norm());
       dealii::PETScWrappers::SolverCG      cg(control, comm);
       try
@@ -422,36 +458,40 @@ namespace heart::ep
                          " s: " + e.what());
         }
       iterations = control.last_step();
+      all_iterations += iterations;
+      ++solves;
     }
     gather_potential();
   }
 
   void Monodomain::save(CheckpointWriter &out) const
   {
-    // The potential in V as the solver holds it (v_mV follows from it).
-    const std::size_t   n = v_mV.size(), components = 1 + ionic->n_states();
+    // The potentials v^n and v^{n-1} in V as the solver holds them (v_mV follows from v^n).
+    const std::size_t   n = v_mV.size(), components = 2 + ionic->n_states();
     std::vector<double> values(n * components);
     for (std::size_t i = 0; i < n; ++i)
     {
-      values[i * components] = v(owned().nth_index_in_set(i));
+      values[i * components]     = v(owned().nth_index_in_set(i));
+      values[i * components + 1] = previous_v(owned().nth_index_in_set(i));
       for (unsigned int k = 0; k < ionic->n_states(); ++k)
-        values[i * components + 1 + k] = (*states)[k][i];
+        values[i * components + 2 + k] = (*states)[k][i];
     }
-    out.add_field("monodomain potential and ionic states", node_ids(), values, unsigned(components));
+    out.add_field("monodomain potentials and ionic states", node_ids(), values, unsigned(components));
   }
 
   void Monodomain::restore(const CheckpointReader &in)
   {
-    const std::size_t         n = v_mV.size(), components = 1 + ionic->n_states();
+    const std::size_t         n = v_mV.size(), components = 2 + ionic->n_states();
     const std::vector<double> values =
-      in.get_field("monodomain potential and ionic states", node_ids(), unsigned(components));
+      in.get_field("monodomain potentials and ionic states", node_ids(), unsigned(components));
     {
-      LocalArray vl(v);
+      LocalArray vl(v), previous(previous_v);
       for (std::size_t i = 0; i < n; ++i)
       {
-        vl[i] = values[i * components];
+        vl[i]       = values[i * components];
+        previous[i] = values[i * components + 1];
         for (unsigned int k = 0; k < ionic->n_states(); ++k)
-          (*states)[k][i] = values[i * components + 1 + k];
+          (*states)[k][i] = values[i * components + 2 + k];
       }
     }
     gather_potential();

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "activation_map.h"
+#include "cell_matrix.h"
 #include "conductivity_tensor.h"
 #include "fibre_field.h"
 #include "ionic_model.h"
@@ -128,6 +129,8 @@ namespace heart::ep
     dealii::types::global_dof_index n_dofs() const { return space->n_dofs(); }
     unsigned int                 n_cells() const;
     unsigned int                 last_iterations() const { return iterations; }
+    /// CG iterations per substep, averaged over the substeps of this run.
+    double                       mean_iterations() const { return solves ? double(all_iterations) / solves : 0.0; }
     /// Stimulated nodes over all ranks (a stimulus that selects none is an error).
     unsigned long                n_stimulated() const;
 
@@ -177,6 +180,8 @@ namespace heart::ep
     /// d^n as a P1 vector (owned entries with ghosts), for the output.
     void displacement_vector(dealii::PETScWrappers::MPI::Vector &out) const;
 
+    /// The integrals of the reference configuration that every assembly scales (reference).
+    void integrate_reference();
     void assemble(double dt);
     /// Matrices, stimulus load and preconditioner from the current deformation.
     void rebuild_operators();
@@ -189,12 +194,28 @@ namespace heart::ep
     std::unique_ptr<SimplexSpace>               space;
     dealii::PETScWrappers::MPI::SparseMatrix    system_matrix, mass_matrix;
     dealii::PETScWrappers::MPI::Vector          v, rhs, work, lumped_mass;
+    dealii::PETScWrappers::MPI::Vector          previous_v; ///< v^{n-1}: CG's initial guess extrapolates
+
     /// b_i = integral of J shape(x) phi_i: the applied current's load per unit amplitude,
     /// integrated at quadrature points so that the delivered charge does not depend on
     /// where the nodes fall.
     dealii::PETScWrappers::MPI::Vector          stimulus_load;
-    /// The same without J, per locally owned cell in iteration order (the first assembly's).
-    std::vector<double>                         reference_load;
+    /// What every assembly needs of the locally owned cells, per cell in iteration order. All
+    /// terms are integrated over the reference configuration, which does not move, and the
+    /// deformation enters per cell through F and J (assemble()): so the mass matrices, the
+    /// derivatives ∇φ_j · a along each direction a of the fibre frame at each quadrature point,
+    /// and the stimulus load without J are integrated once, at set-up.
+    struct ReferenceIntegrals
+    {
+      unsigned int                                 n = 0, n_q = 0;
+      std::vector<dealii::types::global_dof_index> dofs;        ///< n per cell
+      std::vector<double>                          mass;        ///< n x n per cell
+      std::vector<double>                          derivatives; ///< n_q x 3 x n per cell
+      std::vector<double>                          weights;     ///< n_q per cell
+      std::vector<double>                          load;        ///< n per cell
+    } reference;
+    /// The cells' blocks into system_matrix and mass_matrix, by COO (no row searches).
+    std::unique_ptr<CellMatrix>                 system_cells, mass_cells;
     std::unique_ptr<dealii::PETScWrappers::PreconditionBase> preconditioner;
     std::unique_ptr<IonicModel>                 ionic;
     std::unique_ptr<StateArrays>                states;
@@ -218,5 +239,6 @@ namespace heart::ep
     double                                      dt = 0; ///< substep
     unsigned int                                substeps = 1;
     unsigned int                                iterations = 0;
+    unsigned long                               all_iterations = 0, solves = 0;
   };
 } // namespace heart::ep
