@@ -3,6 +3,10 @@
 #include "cavity.h"
 #include "fluid_coupling.h"
 
+#include "errors.h"
+
+#include <cmath>
+
 namespace heart::circulation
 {
   CavityCoupling::CavityCoupling(const RunContext &context, double elastance_estimate)
@@ -26,7 +30,7 @@ namespace heart::circulation
   unsigned int CavityCoupling::iterate(long step, double &p,
                                        const std::function<double(double)> &advance)
   {
-    std::vector<double> x = {p};
+    std::vector<double> x = {std::isnan(previous_pressure) ? p : 2 * p - previous_pressure};
     const auto          G = [&](const std::vector<double> &pk, int k) {
       const double        V_0D = advance(pk[0]);
       std::vector<double> V_3D;
@@ -36,7 +40,24 @@ namespace heart::circulation
     };
     // The last evaluation of G was at the returned iterate: the 0D state matches it.
     const unsigned int iterations = implicit->drive(step, x, G, {});
+    previous_pressure             = p;
     p                             = x[0];
     return iterations;
+  }
+
+  std::vector<double> CavityCoupling::history() const
+  {
+    std::vector<double> flat = {previous_pressure};
+    const auto          acceleration = implicit->history();
+    flat.insert(flat.end(), acceleration.begin(), acceleration.end());
+    return flat;
+  }
+
+  void CavityCoupling::restore_history(const std::vector<double> &flat)
+  {
+    if (flat.empty())
+      throw RunError("CavityCoupling::restore_history: an empty history");
+    previous_pressure = flat[0];
+    implicit->restore_history(std::vector<double>(flat.begin() + 1, flat.end()));
   }
 } // namespace heart::circulation

@@ -4,6 +4,7 @@
 #include "program.h"
 
 #include <functional>
+#include <limits>
 #include <memory>
 
 namespace heart::circulation
@@ -30,13 +31,18 @@ namespace heart::circulation
     std::vector<coupling::ReplayDifference> finish() { return coupling->finish(); }
     /// The 3D cavity volume after the mechanics ramp [mL] (step 0): the 0D model starts from it.
     double initial_volume();
-    /// The acceleration's history, for a checkpoint, and back.
-    std::vector<double> history() const { return implicit->history(); }
-    void restore_history(const std::vector<double> &flat) { implicit->restore_history(flat); }
+    /// What the next steps start from (the pressure of the step before, the acceleration's
+    /// history), for a checkpoint, and back.
+    std::vector<double> history() const;
+    void                restore_history(const std::vector<double> &flat);
 
   private:
     std::unique_ptr<coupling::Coupling>         coupling;
     std::unique_ptr<coupling::ImplicitCoupling> implicit;
     double                                      elastance_estimate;
+    /// p^{n-1} [mmHg] (NaN before the second step): each step's first iterate is the linear
+    /// extrapolation 2 p^n - p^{n-1}, so that the secant update of the second iteration starts
+    /// close to the solution.
+    double                                      previous_pressure = std::numeric_limits<double>::quiet_NaN();
   };
 } // namespace heart::circulation
