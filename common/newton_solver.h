@@ -61,9 +61,10 @@ namespace heart
     double       linear_tolerance    = 1e-8;
     /// The problem is linear (the semi-implicit fluid): one solve, no check after it.
     bool         linear              = false;
-    /// Assemble the Jacobian with every residual (the solid: its tangent costs little more than
-    /// its residual), or only once the residual shows another iteration is needed (the fluid:
-    /// a converged step then skips a Jacobian).
+    /// Assemble the Jacobian with every residual, or only once the residual shows another
+    /// iteration is needed, so that the check after the last solve skips a Jacobian (the fluid;
+    /// the solid, whose residual costs 0.53 of residual and tangent, and whose cavity
+    /// iterations end every solve with such a check).
     bool         jacobian_with_residual = true;
     /// At least one solve, even when the first residual already meets the tolerance (a time
     /// step whose reference residual is an earlier, larger one).

@@ -801,6 +801,7 @@ namespace heart::mechanics
       outputs.shortening->summarise(summary);
     summary.add("time_steps", double(n_steps));
     summary.add("newton_iterations_per_step", n_steps > 0 ? double(outputs.newton) / n_steps : 0.0);
+    summary.add("extrapolated_guesses_rejected", double(driver.rejected_guesses()));
     if (circulation)
       summary.add("cavity_iterations_per_step", n_steps > 0 ? double(outputs.coupling_iterations) / n_steps : 0.0);
     progress->finish("done");

@@ -18,6 +18,7 @@ namespace heart::mechanics
       s.tolerance           = p.newton_tolerance;
       s.increment_tolerance = p.increment_tolerance;
       s.linear_tolerance    = p.linear_tolerance;
+      s.jacobian_with_residual = false; // NewtonSettings: the check after the last solve
       return s;
     }
   } // namespace
@@ -137,10 +138,23 @@ namespace heart::mechanics
   {
     if (!solid.time_stepping())
       throw RunError("SolidDriver::solve_step: start_time_stepping first");
-    // The previous displacement (or the last iterate of this step) is the initial guess; with
-    // d^n - d^{n-1} it would extrapolate, but a guess past the true state can invert cells in
-    // the fast phases.
+    // A step's first solve starts from the extrapolation 2 d^n - d^{n-1}, which is d^{n+1} to
+    // O(dt^2); its cavity iterations start from the last iterate. A guess past the true state
+    // can invert cells in the fast phases: then the step starts again from d^n. The tolerance is
+    // relative to the step's first residual, which the better guess makes smaller, so the
+    // extrapolated solve is, if anything, converged further.
     NewtonRecord record;
+    if (step_reference == 0 && steps_taken > 1)
+    {
+      dealii::PETScWrappers::MPI::Vector guess = solid.previous_state();
+      guess.sadd(2.0, -1.0, solid.older_state());
+      solid.restore(guess);
+      if (attempt(record, true))
+        return record;
+      ++rejected;
+      solid.restore(solid.previous_state());
+      step_reference = 0;
+    }
     if (!attempt(record, true))
       throw RunError("mechanics: Newton did not converge in time step " + std::to_string(steps_taken + 1) + " (" +
                      why_failed() + ")");

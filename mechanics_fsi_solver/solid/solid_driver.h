@@ -34,6 +34,8 @@ namespace heart::mechanics
     /// converge is an error naming the step.
     NewtonRecord solve_step();
     void         accept_step();
+    /// Steps whose extrapolated first guess failed (solve_step), in this run.
+    unsigned long rejected_guesses() const { return rejected; }
     /// The time-stepping state into a checkpoint. The next solve refactors the LU, as the
     /// first solve of a run restarted there does, so that both go on alike.
     void save(CheckpointWriter &out);
@@ -56,5 +58,6 @@ namespace heart::mechanics
     std::string       failure;            ///< why the last Newton attempt failed
     long              steps_taken    = 0;
     double            step_reference = 0; ///< the time step's largest first residual
+    unsigned long     rejected       = 0;
   };
 } // namespace heart::mechanics

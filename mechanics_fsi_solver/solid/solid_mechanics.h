@@ -112,6 +112,7 @@ namespace heart::mechanics
     const dealii::PETScWrappers::MPI::Vector &state() const { return displacement; }
     /// d^n of the time step being solved.
     const dealii::PETScWrappers::MPI::Vector &previous_state() const { return previous; }
+    const dealii::PETScWrappers::MPI::Vector &older_state() const { return older; }
     void                                      restore(const dealii::PETScWrappers::MPI::Vector &d);
 
     /// Elastodynamics from the current (equilibrium) state at rest: d^{n-1} = d^n = d, steps of
