@@ -19,7 +19,11 @@ namespace heart
     for (const auto &p : nodes)
       coordinates.insert(coordinates.end(), {p[0], p[1], p[2]});
     check_petsc(KSPCreate(comm, &ksp), "KSPCreate");
-    check_petsc(KSPSetType(ksp, method == Method::cg_amg ? KSPCG : KSPGMRES), "KSPSetType");
+    // With the LU, FGMRES: right preconditioning that keeps the preconditioned directions, so
+    // that the solution is built without one more triangular solve, and the tolerance is on
+    // the true residual (docs/mechanics.md, "Linear solves").
+    check_petsc(KSPSetType(ksp, method == Method::cg_amg ? KSPCG : method == Method::direct ? KSPFGMRES : KSPGMRES),
+                "KSPSetType");
     check_petsc(KSPGMRESSetRestart(ksp, 200), "KSPGMRESSetRestart");
   }
 
@@ -111,7 +115,7 @@ namespace heart
     {
       KSPConvergedReason reason;
       KSPGetConvergedReason(ksp, &reason);
-      const char *name = method == Method::direct ? "GMRES + MUMPS LU" : method == Method::cg_amg ? "CG + GAMG" : "GMRES + GAMG";
+      const char *name = method == Method::direct ? "FGMRES + MUMPS LU" : method == Method::cg_amg ? "CG + GAMG" : "GMRES + GAMG";
       std::ostringstream why;
       why << owner << ": " << name << " did not converge (PETSc reason " << int(reason)
           << ") to the relative tolerance " << relative_tolerance;
