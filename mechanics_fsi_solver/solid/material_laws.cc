@@ -45,9 +45,12 @@ namespace heart::mechanics
 
     /// Adds the stress and tangent of a volumetric energy U(J), given U'(J) and U''(J):
     /// S = J U' C⁻¹, ℂ = (J U' + J² U'') C⁻¹ ⊗ C⁻¹ - 2 J U' 𝕀_{C⁻¹}.
-    void add_volumetric(double J, double dU, double d2U, const SymmetricTensor<2, 3> &Ci, StressResponse &r)
+    void add_volumetric(double J, double dU, double d2U, const SymmetricTensor<2, 3> &Ci, bool with_tangent,
+                        StressResponse &r)
     {
       r.S += J * dU * Ci;
+      if (!with_tangent)
+        return;
       add_outer(J * dU + J * J * d2U, Ci, Ci, r.C);
       add_inverse_product(-2 * J * dU, Ci, r.C);
     }
@@ -80,7 +83,7 @@ namespace heart::mechanics
     return 0.5 * p.c * (std::exp(Q) - 1) + 0.5 * p.kappa * (J - 1) * std::log(J);
   }
 
-  void Guccione::evaluate(const Tensor<2, 3> &F, const Frame &frame, StressResponse &r) const
+  void Guccione::evaluate(const Tensor<2, 3> &F, const Frame &frame, bool with_tangent, StressResponse &r) const
   {
     // Q = Σ_k w_k (E : M_k)² with M_k = sym(r_i ⊗ r_j): S = c e^Q A with A = Σ w_k (E:M_k) M_k,
     // ℂ = c e^Q (2 A ⊗ A + Σ w_k M_k ⊗ M_k).
@@ -99,14 +102,17 @@ namespace heart::mechanics
     }
     const double scale = p.c * std::exp(Q);
     r.S                = scale * A;
-    r.C                = 0;
-    add_outer(2 * scale, A, A, r.C);
-    for (unsigned int k = 0; k < 6; ++k)
-      add_outer(scale * weight[k], M[k], M[k], r.C);
+    if (with_tangent)
+    {
+      r.C = 0;
+      add_outer(2 * scale, A, A, r.C);
+      for (unsigned int k = 0; k < 6; ++k)
+        add_outer(scale * weight[k], M[k], M[k], r.C);
+    }
     // U = κ/2 (J - 1) log J: U' = κ/2 (log J + 1 - 1/J), U'' = κ/2 (1/J + 1/J²).
     const double J = dealii::determinant(F);
     add_volumetric(J, 0.5 * p.kappa * (std::log(J) + 1 - 1 / J), 0.5 * p.kappa * (1 / J + 1 / (J * J)),
-                   dealii::invert(C), r);
+                   dealii::invert(C), with_tangent, r);
   }
 
   NeoHookean::NeoHookean(double mu, double kappa)
@@ -121,7 +127,7 @@ namespace heart::mechanics
            0.25 * kappa * ((J - 1) * (J - 1) + std::log(J) * std::log(J));
   }
 
-  void NeoHookean::evaluate(const Tensor<2, 3> &F, const Frame &, StressResponse &r) const
+  void NeoHookean::evaluate(const Tensor<2, 3> &F, const Frame &, bool with_tangent, StressResponse &r) const
   {
     const SymmetricTensor<2, 3> C  = right_cauchy_green(F);
     const SymmetricTensor<2, 3> Ci = dealii::invert(C);
@@ -129,13 +135,17 @@ namespace heart::mechanics
     const double                J = dealii::determinant(F), I1 = dealii::trace(C), g = mu * std::pow(J, -2.0 / 3);
     // S_iso = μ J^(-2/3) (I - I1/3 C⁻¹), and its derivative 2 ∂S_iso/∂C.
     r.S = g * (I - I1 / 3 * Ci);
-    r.C = 0;
-    add_outer(-2.0 / 3 * g, I, Ci, r.C);
-    add_outer(-2.0 / 3 * g, Ci, I, r.C);
-    add_outer(2.0 / 9 * g * I1, Ci, Ci, r.C);
-    add_inverse_product(2.0 / 3 * g * I1, Ci, r.C);
+    if (with_tangent)
+    {
+      r.C = 0;
+      add_outer(-2.0 / 3 * g, I, Ci, r.C);
+      add_outer(-2.0 / 3 * g, Ci, I, r.C);
+      add_outer(2.0 / 9 * g * I1, Ci, Ci, r.C);
+      add_inverse_product(2.0 / 3 * g * I1, Ci, r.C);
+    }
     // U = κ/4 ((J - 1)² + log² J): U' = κ/2 (J - 1 + log J / J), U'' = κ/2 (1 + (1 - log J) / J²).
-    add_volumetric(J, 0.5 * kappa * (J - 1 + std::log(J) / J), 0.5 * kappa * (1 + (1 - std::log(J)) / (J * J)), Ci, r);
+    add_volumetric(J, 0.5 * kappa * (J - 1 + std::log(J) / J), 0.5 * kappa * (1 + (1 - std::log(J)) / (J * J)), Ci,
+                   with_tangent, r);
   }
 
   BlendedLaw::BlendedLaw(const MaterialLaw &anisotropic, const MaterialLaw &isotropic)
@@ -148,21 +158,23 @@ namespace heart::mechanics
     return (c > 0 ? c * anisotropic.energy(F, frame) : 0) + (c < 1 ? (1 - c) * isotropic.energy(F, frame) : 0);
   }
 
-  void BlendedLaw::evaluate(const Tensor<2, 3> &F, const Frame &frame, double c, StressResponse &r) const
+  void BlendedLaw::evaluate(const Tensor<2, 3> &F, const Frame &frame, double c, bool with_tangent,
+                            StressResponse &r) const
   {
     if (c >= 1)
-      return anisotropic.evaluate(F, frame, r);
+      return anisotropic.evaluate(F, frame, with_tangent, r);
     if (c <= 0)
-      return isotropic.evaluate(F, frame, r);
+      return isotropic.evaluate(F, frame, with_tangent, r);
     StressResponse other;
-    anisotropic.evaluate(F, frame, r);
-    isotropic.evaluate(F, frame, other);
+    anisotropic.evaluate(F, frame, with_tangent, r);
+    isotropic.evaluate(F, frame, with_tangent, other);
     r.S = c * r.S + (1 - c) * other.S;
-    r.C = c * r.C + (1 - c) * other.C;
+    if (with_tangent)
+      r.C = c * r.C + (1 - c) * other.C;
   }
 
-  void add_active_stress(const Tensor<2, 3> &F, const Tensor<1, 3> &f0, double T, bool normalised, StressResponse &r,
-                         double K, double lambda_ref)
+  void add_active_stress(const Tensor<2, 3> &F, const Tensor<1, 3> &f0, double T, bool normalised, bool with_tangent,
+                         StressResponse &r, double K, double lambda_ref)
   {
     const SymmetricTensor<2, 3> ff = sym_outer(f0, f0);
     if (!normalised)
@@ -175,6 +187,7 @@ namespace heart::mechanics
     const double lambda = (F * f0).norm();
     const double T_eff  = T + K * (lambda - lambda_ref);
     r.S += T_eff / lambda * ff;
-    add_outer(K / (lambda * lambda) - T_eff / (lambda * lambda * lambda), ff, ff, r.C);
+    if (with_tangent)
+      add_outer(K / (lambda * lambda) - T_eff / (lambda * lambda * lambda), ff, ff, r.C);
   }
 } // namespace heart::mechanics

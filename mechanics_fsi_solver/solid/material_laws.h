@@ -27,8 +27,9 @@ namespace heart::mechanics
   public:
     virtual ~MaterialLaw() = default;
     virtual double energy(const Tensor<2, 3> &F, const Frame &frame) const = 0;
-    /// Overwrites `r` with the law's S and ℂ; no heap allocation.
-    virtual void evaluate(const Tensor<2, 3> &F, const Frame &frame, StressResponse &r) const = 0;
+    /// Overwrites `r` with the law's S, and ℂ when `with_tangent` (a residual alone leaves ℂ
+    /// as it was: the law's most expensive part); no heap allocation.
+    virtual void evaluate(const Tensor<2, 3> &F, const Frame &frame, bool with_tangent, StressResponse &r) const = 0;
   };
 
   /// Guccione, McCulloch, Waldman 1991 (J Biomech Eng 113:42), with the reference paper's
@@ -43,7 +44,7 @@ namespace heart::mechanics
     };
     explicit Guccione(const Parameters &p);
     double energy(const Tensor<2, 3> &F, const Frame &frame) const override;
-    void   evaluate(const Tensor<2, 3> &F, const Frame &frame, StressResponse &r) const override;
+    void   evaluate(const Tensor<2, 3> &F, const Frame &frame, bool with_tangent, StressResponse &r) const override;
 
   private:
     /// The six distinct (i, j) pairs with their weight a_ij (doubled off the diagonal).
@@ -58,7 +59,7 @@ namespace heart::mechanics
   public:
     NeoHookean(double mu, double kappa);
     double energy(const Tensor<2, 3> &F, const Frame &frame) const override;
-    void   evaluate(const Tensor<2, 3> &F, const Frame &frame, StressResponse &r) const override;
+    void   evaluate(const Tensor<2, 3> &F, const Frame &frame, bool with_tangent, StressResponse &r) const override;
 
   private:
     double mu, kappa;
@@ -71,7 +72,7 @@ namespace heart::mechanics
   public:
     BlendedLaw(const MaterialLaw &anisotropic, const MaterialLaw &isotropic);
     double energy(const Tensor<2, 3> &F, const Frame &frame, double c_buf) const;
-    void   evaluate(const Tensor<2, 3> &F, const Frame &frame, double c_buf, StressResponse &r) const;
+    void   evaluate(const Tensor<2, 3> &F, const Frame &frame, double c_buf, bool with_tangent, StressResponse &r) const;
 
   private:
     const MaterialLaw &anisotropic, &isotropic;
@@ -79,10 +80,10 @@ namespace heart::mechanics
 
   /// Active stress along the fibres. `normalised` is the reference paper's P_act =
   /// T_act F f0 ⊗ f0 / sqrt(I4f), i.e. S_act = T_act f0 ⊗ f0 / sqrt(I4f); otherwise Land et al.
-  /// 2015 problem 3's S_act = T_a f0 ⊗ f0. Adds S_act and its tangent to `r`.
+  /// 2015 problem 3's S_act = T_a f0 ⊗ f0. Adds S_act, and its tangent when `with_tangent`, to `r`.
   /// With an active stiffness K_act (normalised form only), the tension is the stabilised
   /// T_act + K_act (λ - λ_ref), λ = sqrt(I4f): the cross-bridges' response to the fibre
   /// stretch of this step taken implicitly (docs/activation.md; Regazzoni, Quarteroni 2021).
   void add_active_stress(const Tensor<2, 3> &F, const Tensor<1, 3> &f0, double T_act, bool normalised,
-                         StressResponse &r, double K_act = 0, double lambda_ref = 1);
+                         bool with_tangent, StressResponse &r, double K_act = 0, double lambda_ref = 1);
 } // namespace heart::mechanics

@@ -291,9 +291,9 @@ namespace heart::mechanics
       }
       const Frame &local = reference.frame(k, q);
       if (muscle)
-        blend.evaluate(F, local, reference.buffer(k, q), r);
+        blend.evaluate(F, local, reference.buffer(k, q), with_tangent, r);
       else
-        (material == tags::solid_aa ? aorta_law : ring_law).evaluate(F, local, r);
+        (material == tags::solid_aa ? aorta_law : ring_law).evaluate(F, local, with_tangent, r);
       if (field)
       {
         // T_act and K_act interpolated from the vertices (P1), the stabilisation's reference
@@ -312,10 +312,10 @@ namespace heart::mechanics
         if (K_act != 0)
           lambda_ref = 2 * (deformation_gradient(cell_previous, g) * local.f).norm() -
                        (deformation_gradient(cell_older, g) * local.f).norm();
-        add_active_stress(F, local.f, T, true, r, K_act, lambda_ref);
+        add_active_stress(F, local.f, T, true, with_tangent, r, K_act, lambda_ref);
       }
       else if (material == tags::solid_lv && parameters.active_tension != 0)
-        add_active_stress(F, local.f, load * parameters.active_tension, parameters.normalised_active, r);
+        add_active_stress(F, local.f, load * parameters.active_tension, parameters.normalised_active, with_tangent, r);
       const Tensor<2, 3> S  = r.S;
       const Tensor<2, 3> P  = F * S;
       const double       dx = reference.JxW(k, q);

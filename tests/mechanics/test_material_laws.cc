@@ -69,7 +69,7 @@ TEST(MaterialLaws, StressIsTheDerivativeOfTheEnergy)
     {
       const Tensor<2, 3> F = random_deformation(rng, 0.15);
       StressResponse     r;
-      l.law->evaluate(F, frame, r);
+      l.law->evaluate(F, frame, true, r);
       const Tensor<2, 3> P = first_piola(r, F);
       const double       h = 1e-6;
       for (unsigned int i = 0; i < 3; ++i)
@@ -93,7 +93,7 @@ TEST(MaterialLaws, TangentIsTheDerivativeOfTheStress)
     {
       const Tensor<2, 3> F = random_deformation(rng, 0.15);
       StressResponse     r;
-      l.law->evaluate(F, frame, r);
+      l.law->evaluate(F, frame, true, r);
       double worst = 0, scale = 0;
       for (unsigned int k = 0; k < 3; ++k)
         for (unsigned int m = 0; m < 3; ++m)
@@ -103,8 +103,8 @@ TEST(MaterialLaws, TangentIsTheDerivativeOfTheStress)
           StressResponse rp, rm;
           Fp[k][m] += h;
           Fm[k][m] -= h;
-          l.law->evaluate(Fp, frame, rp);
-          l.law->evaluate(Fm, frame, rm);
+          l.law->evaluate(Fp, frame, true, rp);
+          l.law->evaluate(Fm, frame, true, rm);
           const Tensor<2, 3> dP = (first_piola(rp, Fp) - first_piola(rm, Fm)) / (2 * h);
           for (unsigned int i = 0; i < 3; ++i)
             for (unsigned int j = 0; j < 3; ++j)
@@ -132,12 +132,12 @@ TEST(MaterialLaws, ObjectiveAndStressFreeAtTheReference)
   {
     const Tensor<2, 3> F = random_deformation(rng, 0.2);
     StressResponse     a, b, zero;
-    l.law->evaluate(F, frame, a);
-    l.law->evaluate(Q * F, frame, b);
+    l.law->evaluate(F, frame, true, a);
+    l.law->evaluate(Q * F, frame, true, b);
     EXPECT_NEAR(l.law->energy(Q * F, frame), l.law->energy(F, frame), 1e-9 * std::abs(l.law->energy(F, frame))) << l.name;
     EXPECT_LT((a.S - b.S).norm(), 1e-9 * a.S.norm()) << l.name;
     EXPECT_LT((a.C - b.C).norm(), 1e-9 * a.C.norm()) << l.name;
-    l.law->evaluate(dealii::unit_symmetric_tensor<3>(), frame, zero);
+    l.law->evaluate(dealii::unit_symmetric_tensor<3>(), frame, true, zero);
     EXPECT_LT(zero.S.norm(), 1e-9) << l.name << ": stress at F = I";
     EXPECT_NEAR(l.law->energy(dealii::unit_symmetric_tensor<3>(), frame), 0, 1e-12) << l.name;
   }
@@ -153,7 +153,7 @@ TEST(MaterialLaws, ActiveStressTangentAndBlend)
   for (const double K_act : {0.0, 2e6})
   {
     StressResponse r{};
-    add_active_stress(F, frame.f, 5e4, true, r, K_act, 0.95);
+    add_active_stress(F, frame.f, 5e4, true, true, r, K_act, 0.95);
     for (unsigned int k = 0; k < 3; ++k)
       for (unsigned int m = 0; m < 3; ++m)
       {
@@ -162,8 +162,8 @@ TEST(MaterialLaws, ActiveStressTangentAndBlend)
         StressResponse rp{}, rm{};
         Fp[k][m] += h;
         Fm[k][m] -= h;
-        add_active_stress(Fp, frame.f, 5e4, true, rp, K_act, 0.95);
-        add_active_stress(Fm, frame.f, 5e4, true, rm, K_act, 0.95);
+        add_active_stress(Fp, frame.f, 5e4, true, true, rp, K_act, 0.95);
+        add_active_stress(Fm, frame.f, 5e4, true, true, rm, K_act, 0.95);
         const Tensor<2, 3> dP = (first_piola(rp, Fp) - first_piola(rm, Fm)) / (2 * h);
         for (unsigned int i = 0; i < 3; ++i)
           for (unsigned int j = 0; j < 3; ++j)
@@ -173,7 +173,7 @@ TEST(MaterialLaws, ActiveStressTangentAndBlend)
     EXPECT_NEAR((first_piola(r, F) * frame.f).norm(), 5e4 + K_act * ((F * frame.f).norm() - 0.95), 1e-9 * (5e4 + K_act));
   }
   StressResponse r{};
-  add_active_stress(F, frame.f, 5e4, true, r);
+  add_active_stress(F, frame.f, 5e4, true, true, r);
   // |P_act F^-T... | : the active traction along the deformed fibre is T |F f0| / sqrt(I4f) = T.
   const Tensor<2, 3> P = first_piola(r, F);
   EXPECT_NEAR((P * frame.f).norm(), 5e4, 1e-9 * 5e4);
@@ -181,11 +181,40 @@ TEST(MaterialLaws, ActiveStressTangentAndBlend)
   const auto         all = laws();
   const BlendedLaw   blend(*all[0].law, *all[2].law);
   StressResponse     g, n, b;
-  all[0].law->evaluate(F, frame, g);
-  all[2].law->evaluate(F, frame, n);
-  blend.evaluate(F, frame, 0.3, b);
+  all[0].law->evaluate(F, frame, true, g);
+  all[2].law->evaluate(F, frame, true, n);
+  blend.evaluate(F, frame, 0.3, true, b);
   EXPECT_LT((b.S - (0.3 * g.S + 0.7 * n.S)).norm(), 1e-12 * g.S.norm());
   EXPECT_NEAR(blend.energy(F, frame, 0.3), 0.3 * all[0].law->energy(F, frame) + 0.7 * all[2].law->energy(F, frame), 1e-9);
-  blend.evaluate(F, frame, 1.0, b);
+  blend.evaluate(F, frame, 1.0, true, b);
   EXPECT_EQ((b.S - g.S).norm(), 0);
+}
+
+TEST(MaterialLaws, AResidualAloneGivesTheSameStress)
+{
+  // Without the tangent only ℂ is skipped: S must be the same to the last bit, in every law,
+  // the blend and the (stabilised) active stress, or Newton's residual would depend on whether
+  // its tangent is assembled.
+  std::mt19937       rng(13);
+  const Frame        frame = rotated_frame();
+  const auto         all   = laws();
+  const BlendedLaw   blend(*all[0].law, *all[2].law);
+  for (int sample = 0; sample < 5; ++sample)
+  {
+    const Tensor<2, 3> F = random_deformation(rng, 0.15);
+    for (const Law &l : all)
+    {
+      StressResponse full, alone;
+      l.law->evaluate(F, frame, true, full);
+      l.law->evaluate(F, frame, false, alone);
+      EXPECT_EQ((full.S - alone.S).norm(), 0) << l.name;
+    }
+    StressResponse full, alone;
+    blend.evaluate(F, frame, 0.3, true, full);
+    blend.evaluate(F, frame, 0.3, false, alone);
+    add_active_stress(F, frame.f, 5e4, true, true, full, 2e6, 0.95);
+    add_active_stress(F, frame.f, 5e4, true, false, alone, 2e6, 0.95);
+    EXPECT_EQ((full.S - alone.S).norm(), 0) << "blend and active stress";
+    EXPECT_GT(full.S.norm(), 0);
+  }
 }
