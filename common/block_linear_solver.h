@@ -27,7 +27,7 @@ namespace heart
   /// The linear systems of a displacement field (the solid, the ALE lifting): a CellMatrix with
   /// block size 3 (the driver's), solved by GMRES (CG for a symmetric positive definite matrix)
   /// with smoothed aggregation AMG (PETSc GAMG) that knows the six rigid-body modes, built from
-  /// the node coordinates, or by a sparse direct solver. deal.II 9.4's PETSc wrappers cannot set
+  /// the node coordinates, or by FGMRES with a sparse direct solver's LU. deal.II 9.4's PETSc wrappers cannot set
   /// a near-null space, hence the direct PETSc calls.
   class BlockLinearSolver : public LinearSolver
   {

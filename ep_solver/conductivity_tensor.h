@@ -2,6 +2,8 @@
 
 #include <deal.II/base/tensor.h>
 
+#include <array>
+
 namespace heart::ep
 {
   using dealii::Tensor;
@@ -40,5 +42,19 @@ namespace heart::ep
     const Tensor<2, 3> F_inv = dealii::invert(F);
     return dealii::determinant(F) * F_inv * conductivity_tensor(sigma, F, f0, s0, n0) *
            dealii::transpose(F_inv);
+  }
+
+  /// The same tensor in the reference fibre frame: J F^-1 D_m F^-T = sum_i w_i a_i (x) a_i with
+  /// w_i = J sigma_i / |F a_i|^2, because F^-1 (F a_i) = a_i. The assembly weighs the derivatives
+  /// along a_i with these, instead of forming and inverting tensors per point.
+  inline std::array<double, 3> reference_direction_weights(const Conductivities &sigma,
+                                                           const Tensor<2, 3>   &F,
+                                                           const Tensor<1, 3>   &f0,
+                                                           const Tensor<1, 3>   &s0,
+                                                           const Tensor<1, 3>   &n0)
+  {
+    const double J = dealii::determinant(F);
+    return {{J * sigma.longitudinal / (F * f0).norm_square(), J * sigma.transversal / (F * s0).norm_square(),
+            J * sigma.normal / (F * n0).norm_square()}};
   }
 } // namespace heart::ep

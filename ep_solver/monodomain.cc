@@ -309,18 +309,15 @@ namespace heart::ep
   {
     // Geometric feedback: every term is integrated over the reference configuration, the
     // mass-type ones weighted by J = det F; F is uniform (a prescribed deformation) or per cell
-    // (from a displacement field). The diffusion tensor pulled back, J F^-1 D_m(F) F^-T with
-    // D_m = sum_i sigma_i (F a_i)(F a_i)^T / |F a_i|^2 (the reference paper's eq. (conductivity)),
-    // is J sum_i sigma_i a_i a_i^T / |F a_i|^2: the cell's stiffness is a sum of the outer
+    // (from a displacement field). The pulled-back diffusion tensor is a sum over the reference
+    // fibre frame (reference_direction_weights), so the cell's stiffness is a sum of the outer
     // products of the stored derivatives along a_i, weighted per point and direction.
     if (!(dealii::determinant(parameters.F) > 0))
       throw InputError("Electrophysiology/Deformation gradient: det F = " + std::to_string(dealii::determinant(parameters.F)) +
                        " is not positive (an inverted configuration)");
     const unsigned int             n = reference.n, n_q = reference.n_q;
     const std::vector<FibreFrame> &frames = fibre_frames(dealii::QGaussSimplex<3>(parameters.degree + 1));
-    const double                   sigma[3] = {parameters.sigma.longitudinal, parameters.sigma.transversal,
-                                               parameters.sigma.normal};
-    const double                   a        = parameters.chi * parameters.Cm / step;
+    const double                   a      = parameters.chi * parameters.Cm / step;
     std::vector<double>            cell_A(n * n), cell_M(n * n), cell_b(n);
     std::size_t                    k = 0;
     for (const auto &cell : dof_handler().active_cell_iterators())
@@ -333,16 +330,20 @@ namespace heart::ep
           std::fill(cell_A.begin(), cell_A.end(), 0.0);
           // The upper triangle, mirrored below (the matrices are symmetric).
           for (unsigned int q = 0; q < n_q; ++q)
-            for (unsigned int d = 0; d < 3; ++d, g += n)
-              {
-                const double w = J * sigma[d] / (F * frame[q][d]).norm_square() * reference.weights[k * n_q + q];
-                for (unsigned int i = 0; i < n; ++i)
-                  {
-                    const double wg = w * g[i];
-                    for (unsigned int j = i; j < n; ++j)
-                      cell_A[i * n + j] += wg * g[j];
-                  }
-              }
+            {
+              const auto &[f0, s0, n0] = frame[q];
+              const auto  directions   = reference_direction_weights(parameters.sigma, F, f0, s0, n0);
+              for (unsigned int d = 0; d < 3; ++d, g += n)
+                {
+                  const double w = directions[d] * reference.weights[k * n_q + q];
+                  for (unsigned int i = 0; i < n; ++i)
+                    {
+                      const double wg = w * g[i];
+                      for (unsigned int j = i; j < n; ++j)
+                        cell_A[i * n + j] += wg * g[j];
+                    }
+                }
+            }
           for (unsigned int i = 0; i < n; ++i)
             for (unsigned int j = 0; j < i; ++j)
               cell_A[i * n + j] = cell_A[j * n + i];

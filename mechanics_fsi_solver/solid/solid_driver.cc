@@ -18,7 +18,7 @@ namespace heart::mechanics
       s.tolerance           = p.newton_tolerance;
       s.increment_tolerance = p.increment_tolerance;
       s.linear_tolerance    = p.linear_tolerance;
-      s.jacobian_with_residual = false; // NewtonSettings: the check after the last solve
+      s.jacobian_with_residual = false; // the check after the last solve needs no tangent
       return s;
     }
   } // namespace

@@ -54,6 +54,20 @@ TEST(ConductivityTensor, ShearTurnsTheSheetDirection)
   EXPECT_NEAR(G[0][1], G[1][0], 1e-15);
 }
 
+TEST(ConductivityTensor, DirectionWeightsSumToThePulledBackTensor)
+{
+  // The assembly's form, sum_i w_i a_i (x) a_i, against J F^-1 D_m F^-T formed as tensors, for a
+  // general F and a rotated orthonormal frame.
+  const Tensor<2, 3> F = matrix(1.1, 0.2, -0.1, 0.05, 0.9, 0.3, -0.2, 0.1, 1.2);
+  const double       c = std::cos(0.4), s = std::sin(0.4);
+  const Tensor<1, 3> f0({c, s, 0}), s0({-s, c, 0}), n0({0, 0, 1});
+  const auto         w = reference_direction_weights(sigma, F, f0, s0, n0);
+  const Tensor<2, 3> sum = w[0] * dealii::outer_product(f0, f0) + w[1] * dealii::outer_product(s0, s0) +
+                           w[2] * dealii::outer_product(n0, n0);
+  const Tensor<2, 3> G = reference_diffusion_tensor(sigma, F, f0, s0, n0);
+  EXPECT_LT((sum - G).norm(), 1e-14 * G.norm());
+}
+
 TEST(ActivationMap, LinearInterpolationOfTheCrossings)
 {
   ActivationMap map(2, 0.0, -70.0);
