@@ -14,15 +14,19 @@ namespace heart::circulation
   ///   p_LV           (circulation -> mechanics): cavity pressure of this iteration [Pa];
   ///   V_LV           (mechanics -> circulation): the 3D cavity volume at that pressure [m^3],
   ///                  and at step 0 the volume after the mechanics ramp;
+  ///   dVdp_LV        (mechanics -> circulation): the 3D cavity's compliance there [m^3/Pa];
   ///   cavity_control (circulation -> mechanics): converged / continue / gave up.
   /// The circulation drives: it looks for the p_LV at which the 3D volume equals the 0D
-  /// volume balance V_LV^n + dt (Q_MV - Q_AV)(p_LV), through the fixed point
-  ///   p <- p + E_est (V_0D(p) - V_3D(p)),
-  /// accelerated as the scene says (docs/coupling.md, "The 3D-0D cavity coupling").
+  /// volume balance V_LV^n + dt (Q_MV - Q_AV)(p_LV), by Newton's method on
+  /// R(p) = V_0D(p) - V_3D(p), R'(p) = dV_0D/dp - dV_3D/dp (the 0D part by a difference
+  /// quotient of the 0D step), as the fixed point
+  ///   p <- p + (V_0D(p) - V_3D(p)) / (dV_3D/dp - dV_0D/dp)
+  /// under the scene's acceleration (docs/coupling.md, "The 3D-0D cavity coupling"). The
+  /// derivative sets the speed only: the converged p meets V_0D = V_3D whatever its accuracy.
   class CavityCoupling
   {
   public:
-    CavityCoupling(const RunContext &context, double elastance_estimate);
+    explicit CavityCoupling(const RunContext &context);
 
     /// Iterates step `step`: `advance(p)` restarts the 0D step from its saved state with
     /// cavity pressure p [mmHg] and returns V_0D [mL]. On return p holds the converged
@@ -39,7 +43,6 @@ namespace heart::circulation
   private:
     std::unique_ptr<coupling::Coupling>         coupling;
     std::unique_ptr<coupling::ImplicitCoupling> implicit;
-    double                                      elastance_estimate;
     /// p^{n-1} [mmHg] (NaN before the second step): each step's first iterate is the linear
     /// extrapolation 2 p^n - p^{n-1}, so that the secant update of the second iteration starts
     /// close to the solution.

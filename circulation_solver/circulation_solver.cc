@@ -48,9 +48,6 @@ namespace heart::circulation
                         "Q_AV and sends p_in and p_out (reference paper sec. 2.8). cavity: the "
                         "LV is a 3D cavity of mechanics_fsi_solver, iterated implicitly inside "
                         "each step (needs Coupling/Implicit pairs = circulation:mechanics).");
-      prm.declare_entry("Cavity elastance estimate", "0.1", dealii::Patterns::Double(1e-6),
-                        "E_est of the cavity fixed point p <- p + E_est (V_0D - V_3D) "
-                        "[mmHg/mL]; the acceleration corrects a rough value.");
     }
 
     void parse_parameters(dealii::ParameterHandler &prm, const SceneSettings &scene) override
@@ -60,7 +57,6 @@ namespace heart::circulation
       tolerance         = prm.get_double("Limit cycle tolerance");
       max_beats         = prm.get_integer("Maximum number of beats");
       left_heart         = prm.get("Left heart");
-      elastance_estimate = prm.get_double("Cavity elastance estimate");
       if (left_heart != "elastance" && until_limit_cycle)
         throw InputError(scene.file, "Circulation/Run until limit cycle", "true",
                          "a coupled run has a fixed number of steps (Left heart = " + left_heart + ")");
@@ -122,7 +118,6 @@ namespace heart::circulation
     CirculationParameters                  parameters;
     bool                                   until_limit_cycle = false;
     std::string                            left_heart         = "elastance";
-    double                                 elastance_estimate = 0.1;
     std::unique_ptr<FluidCoupling>         fluid;
     std::unique_ptr<CavityCoupling>        cavity;
     double                                 cavity_pressure  = 0;
@@ -296,7 +291,7 @@ namespace heart::circulation
     if (left_heart == "fluid")
       fluid = std::make_unique<FluidCoupling>(context);
     if (left_heart == "cavity")
-      cavity = std::make_unique<CavityCoupling>(context, elastance_estimate);
+      cavity = std::make_unique<CavityCoupling>(context);
   }
 
   void CirculationSolver::advance(long step, double t, double dt, State &c, Timers &timers)

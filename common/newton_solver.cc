@@ -48,18 +48,20 @@ namespace heart
       }
   }
 
-  NewtonRecord NewtonSolver::solve(double &reference, const std::function<bool(unsigned int)> &rebuild)
+  NewtonRecord NewtonSolver::solve(double &reference, const std::function<bool(unsigned int)> &rebuild,
+                                    const NewtonStart &start)
   {
     NewtonRecord record;
     double       last_increment = 0;
     for (unsigned int it = 0; it <= s.max_iterations; ++it)
     {
-      const bool   with_jacobian = s.jacobian_with_residual || it == 0;
+      const bool   with_jacobian =
+        s.jacobian_with_residual || (it == 0 ? start.at_least_one_solve : it < start.expected_iterations);
       const double norm          = assemble_or_backtrack(it, with_jacobian);
       record.residuals.push_back(norm);
       if (it == 0)
         reference = std::max(reference, norm);
-      if ((it > 0 || !s.at_least_one_solve) &&
+      if ((it > 0 || !start.at_least_one_solve) &&
           (norm <= s.tolerance * reference || norm == 0 ||
            (it > 0 && last_increment <= s.increment_tolerance * block.solution_norm())))
       {

@@ -66,14 +66,27 @@ namespace heart
     /// the solid, whose residual costs 0.53 of residual and tangent, and whose cavity
     /// iterations end every solve with such a check).
     bool         jacobian_with_residual = true;
-    /// At least one solve, even when the first residual already meets the tolerance (a time
-    /// step whose reference residual is an earlier, larger one).
-    bool         at_least_one_solve  = true;
     /// A trial state the block rejects (an inverted element, a non-finite residual) is pulled
     /// back to half of its increment, at most this many times per iteration (0: the error
     /// propagates at once, as the solid's load-step halving wants).
     unsigned int backtracking        = 0;
     std::string  timer               = "linear solve";
+  };
+
+  /// What a caller expects of one Newton solve, so that a block whose settings assemble the
+  /// residual alone (NewtonSettings::jacobian_with_residual false) assembles it with the
+  /// Jacobian where that Jacobian will be needed. The iterates are the same either way; the
+  /// last Jacobian assembled (which a later solve with it uses) can be a later iterate's.
+  struct NewtonStart
+  {
+    /// Solve once even when the first residual meets the tolerance (a re-solve whose reference
+    /// residual is an earlier, larger one must still follow its new load). Without it, a first
+    /// residual that meets the tolerance ends the solve with no Jacobian assembled (a state
+    /// predicted to first order).
+    bool         at_least_one_solve  = true;
+    /// The iterations this solve is expected to need (those of the same solve in the last time
+    /// step): the checks before the last one expected assemble the Jacobian with the residual.
+    unsigned int expected_iterations = 1;
   };
 
   /// Newton's method on one block's system: the driver owns the matrix, the vectors and the
@@ -86,10 +99,12 @@ namespace heart
 
     /// Iterates from the block's current state until |R| <= tolerance * max(reference, |R_0|);
     /// `reference` is updated (a time step's cavity iterations keep it across solves).
-    /// `rebuild(it)` says whether solve `it` rebuilds the preconditioner. A RunError of the
-    /// block or the linear solver propagates; no convergence is a record with converged false
-    /// (the caller reduces the step or stops, naming it).
-    NewtonRecord solve(double &reference, const std::function<bool(unsigned int)> &rebuild);
+    /// `rebuild(it)` says whether solve `it` rebuilds the preconditioner. `start` says what the
+    /// caller expects of this solve (NewtonStart). A RunError of the block or the linear solver
+    /// propagates; no convergence is a record with converged false (the caller reduces the step
+    /// or stops, naming it).
+    NewtonRecord solve(double &reference, const std::function<bool(unsigned int)> &rebuild,
+                       const NewtonStart &start = {});
 
     const NewtonSettings &settings() const { return s; }
 

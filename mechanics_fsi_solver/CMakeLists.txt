@@ -2,6 +2,7 @@
 # (common/: the cell matrix, Newton, the displacement solver), and the program with its couplings.
 
 add_library(solid_mechanics STATIC
+  solid/cavity_response.cc
   solid/ep_link.cc
   solid/longitudinal_shortening.cc
   solid/material_laws.cc

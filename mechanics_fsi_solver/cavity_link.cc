@@ -16,7 +16,7 @@ namespace heart::mechanics
     link.send("V_LV", 0, 0, {volume});
   }
 
-  unsigned int CavityLink::follow(long step, const std::function<double(double)> &volume_at)
+  unsigned int CavityLink::follow(long step, const std::function<std::array<double, 2>(double)> &volume_at)
   {
     if (!implicit)
       implicit = std::make_unique<coupling::ImplicitCoupling>(link, "cavity_control", settings);
@@ -26,8 +26,10 @@ namespace heart::mechanics
                             [&](int k) {
                               std::vector<double> p;
                               link.receive("p_LV", step, k, p);
-                              last_pressure = p[0];
-                              link.send("V_LV", step, k, {volume_at(p[0])});
+                              last_pressure        = p[0];
+                              const auto [V, dVdp] = volume_at(p[0]);
+                              link.send("V_LV", step, k, {V});
+                              link.send("dVdp_LV", step, k, {dVdp});
                             },
                             {});
   }

@@ -9,6 +9,7 @@
 #include "cavity.h"
 #include "checkpoint.h"
 #include "cavity_link.h"
+#include "cavity_response.h"
 #include "ep_link.h"
 #include "flow_driver.h"
 #include "fsi_driver.h"
@@ -497,8 +498,9 @@ namespace heart::mechanics
     std::unique_ptr<CheckpointWriter> checkpoint(const RunContext &context, long step, SolidDriver &driver,
                                                  DynamicsOutputs &outputs) const;
     /// One time step's solve: under the current loads, or iterated with circulation_solver on
-    /// the cavity pressure. Returns the Newton iterations; `iterations` gets the coupling's.
-    unsigned int solve_step(SolidMechanics &solid, SolidDriver &driver, CavityLink *circulation, long step,
+    /// the cavity pressure (with the solid's response to it). Returns the Newton iterations;
+    /// `iterations` gets the coupling's.
+    unsigned int solve_step(SolidDriver &driver, CavityResponse *cavity_response, CavityLink *circulation, long step,
                             unsigned int &iterations) const;
     /// T_act at the solid's local vertices of the LV (0 elsewhere) from the Active tension function at t.
     std::vector<double> tension_at(const SolidMechanics &solid, dealii::FunctionParser<3> &f, double t) const;
@@ -699,8 +701,8 @@ namespace heart::mechanics
     return T;
   }
 
-  unsigned int MechanicsFsiSolver::solve_step(SolidMechanics &solid, SolidDriver &driver, CavityLink *circulation,
-                                              long step, unsigned int &iterations) const
+  unsigned int MechanicsFsiSolver::solve_step(SolidDriver &driver, CavityResponse *cavity_response,
+                                              CavityLink *circulation, long step, unsigned int &iterations) const
   {
     if (!circulation)
     {
@@ -709,10 +711,11 @@ namespace heart::mechanics
     }
     unsigned int newton = 0;
     iterations          = circulation->follow(step, [&](double p) {
-      solid.set_pressure(unsigned(cavity), p);
-      newton += driver.solve_step().iterations();
-      return solid.cavity_volume(unsigned(cavity), origin, cavity_subdomain);
+      const CavityResponse::Answer answer = cavity_response->at(p);
+      newton += answer.newton;
+      return std::array<double, 2>{{answer.volume, answer.compliance}};
     });
+    cavity_response->accept_step();
     return newton;
   }
 
@@ -736,6 +739,9 @@ namespace heart::mechanics
       ep->send_displacement(first - 1); // d^0 is the end of the ramp
     if (circulation && !restart)
       circulation->send_initial_volume(solid.cavity_volume(unsigned(cavity), origin, cavity_subdomain));
+    std::unique_ptr<CavityResponse> cavity_response;
+    if (circulation)
+      cavity_response = std::make_unique<CavityResponse>(solid, driver, unsigned(cavity), origin, cavity_subdomain);
     dealii::FunctionParser<3> tension(1);
     if (tension_source == "function")
       tension.initialize("x,y,z,t", tension_expression, {}, true);
@@ -769,7 +775,7 @@ namespace heart::mechanics
       else if (tension_source == "function")
         solid.set_active_tension(tension_at(solid, tension, t), {});
       unsigned int       iterations = 0;
-      const unsigned int newton_here = solve_step(solid, driver, circulation, step, iterations); // d^{n+1}
+      const unsigned int newton_here = solve_step(driver, cavity_response.get(), circulation, step, iterations); // d^{n+1}
       driver.accept_step();
       outputs.newton += newton_here;
       outputs.coupling_iterations += iterations;
@@ -803,7 +809,10 @@ namespace heart::mechanics
     summary.add("newton_iterations_per_step", n_steps > 0 ? double(outputs.newton) / n_steps : 0.0);
     summary.add("extrapolated_guesses_rejected", double(driver.rejected_guesses()));
     if (circulation)
+    {
       summary.add("cavity_iterations_per_step", n_steps > 0 ? double(outputs.coupling_iterations) / n_steps : 0.0);
+      cavity_response->summarise(summary);
+    }
     progress->finish("done");
   }
 

@@ -26,6 +26,7 @@ namespace heart::mechanics
   SolidDriver::SolidDriver(MPI_Comm comm, SolidMechanics &solid, const SolidParameters &parameters, Timers &timers)
     : solid(solid)
     , p(parameters)
+    , timers(timers)
     , tangent(comm, solid.state().locally_owned_elements(), solid.cell_dofs(), solid.dofs_per_cell(), 3)
     , linear(comm, tangent, solid.owned_nodes(), parameters.linear_solver, "mechanics")
     , newton(solid, tangent, linear, solid.owned_vector(), settings(parameters), timers)
@@ -33,13 +34,14 @@ namespace heart::mechanics
     linear.add_low_rank(solid.tangent_low_rank());
   }
 
-  bool SolidDriver::attempt(NewtonRecord &record, bool in_step)
+  bool SolidDriver::attempt(NewtonRecord &record, bool in_step, bool predicted)
   {
     const dealii::PETScWrappers::MPI::Vector start = solid.state();
     // In a time step the cavity iterations re-solve d^{n+1} for pressures ever closer to each
     // other: their first residuals shrink with the pressure change. The tolerance is relative
     // to the step's largest first residual, not to each one (which would ask for round-off),
-    // and each solve makes at least one iteration, so that V(p) follows every new p. A new load
+    // and each solve makes at least one iteration, so that V(p) follows every new p, unless
+    // its start was predicted for the new p to first order. A new load
     // step or time step refreshes the preconditioner; the cavity iterations within a time step
     // keep it (their tangents differ only by the pressure change).
     const bool first_of_step = step_reference == 0;
@@ -47,7 +49,12 @@ namespace heart::mechanics
     try
     {
       const double load = record.load;
-      record            = newton.solve(reference, [&](unsigned int it) { return it == 0 && (!in_step || first_of_step); });
+      NewtonStart start;
+      start.at_least_one_solve  = !predicted;
+      start.expected_iterations = in_step && first_of_step ? std::max(1u, first_solve_iterations) : 1;
+      record = newton.solve(reference, [&](unsigned int it) { return it == 0 && (!in_step || first_of_step); }, start);
+      if (in_step && first_of_step && record.converged)
+        first_solve_iterations = record.iterations();
       record.load       = load;
       if (in_step)
         step_reference = reference;
@@ -123,7 +130,7 @@ namespace heart::mechanics
   void SolidDriver::save(CheckpointWriter &out)
   {
     solid.save(out);
-    out.add("solid steps taken", {double(steps_taken)});
+    out.add("solid step counts", {double(steps_taken), double(first_solve_iterations)});
     linear.reuse_factorisation(true);
   }
 
@@ -131,10 +138,14 @@ namespace heart::mechanics
   {
     start_time_stepping(dt);
     solid.restore(in);
-    steps_taken = long(in.get("solid steps taken").at(0));
+    // The first solve's expected iterations decide which iterate's tangent the cavity
+    // sensitivity uses: a restart continues with the same.
+    const std::vector<double> counts = in.get("solid step counts");
+    steps_taken                      = long(counts.at(0));
+    first_solve_iterations           = unsigned(counts.at(1));
   }
 
-  NewtonRecord SolidDriver::solve_step()
+  NewtonRecord SolidDriver::solve_step(bool predicted)
   {
     if (!solid.time_stepping())
       throw RunError("SolidDriver::solve_step: start_time_stepping first");
@@ -155,10 +166,20 @@ namespace heart::mechanics
       solid.restore(solid.previous_state());
       step_reference = 0;
     }
-    if (!attempt(record, true))
+    if (!attempt(record, true, predicted))
       throw RunError("mechanics: Newton did not converge in time step " + std::to_string(steps_taken + 1) + " (" +
                      why_failed() + ")");
     return record;
+  }
+
+  dealii::PETScWrappers::MPI::Vector SolidDriver::pressure_sensitivity(unsigned int id)
+  {
+    Timers::Scope                      scope(timers.section("pressure sensitivity"));
+    dealii::PETScWrappers::MPI::Vector dR = solid.owned_vector(), sensitivity = solid.owned_vector();
+    solid.pressure_derivative(id, dR);
+    dR *= -1;
+    linear.solve(dR, sensitivity, p.linear_tolerance, false);
+    return sensitivity;
   }
 
   void SolidDriver::accept_step()

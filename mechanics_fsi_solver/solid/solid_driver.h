@@ -31,8 +31,13 @@ namespace heart::mechanics
     void start_time_stepping(double dt);
     /// Solves d^{n+1} under the current loads. It may be called again in the same step (a new
     /// cavity pressure); accept_step() then ends the step. A Newton iteration that does not
-    /// converge is an error naming the step.
-    NewtonRecord solve_step();
+    /// converge is an error naming the step. `predicted`: a re-solve whose start the caller
+    /// moved to first order in the load change, so that its first residual may already meet the
+    /// tolerance (no Newton iteration).
+    NewtonRecord solve_step(bool predicted = false);
+    /// The sensitivity ∂d/∂p = -K^-1 ∂R/∂p of the last solve to the pressure on boundary `id`,
+    /// with the step's tangent and preconditioner (SolidMechanics::pressure_derivative).
+    dealii::PETScWrappers::MPI::Vector pressure_sensitivity(unsigned int id);
     void         accept_step();
     /// Steps whose extrapolated first guess failed (solve_step), in this run.
     unsigned long rejected_guesses() const { return rejected; }
@@ -44,7 +49,7 @@ namespace heart::mechanics
 
   private:
     /// Newton at the block's current load; false (and d restored) if it does not converge.
-    bool attempt(NewtonRecord &record, bool in_step);
+    bool attempt(NewtonRecord &record, bool in_step, bool predicted = false);
     /// Why the last Newton attempt failed (and forgets it).
     std::string why_failed();
     /// A load step grows to at most this many nominal steps (1 / Load steps).
@@ -52,6 +57,7 @@ namespace heart::mechanics
 
     SolidMechanics   &solid;
     SolidParameters   p;
+    Timers           &timers;
     CellMatrix        tangent;
     BlockLinearSolver linear;
     NewtonSolver      newton;
@@ -59,5 +65,8 @@ namespace heart::mechanics
     long              steps_taken    = 0;
     double            step_reference = 0; ///< the time step's largest first residual
     unsigned long     rejected       = 0;
+    /// Newton iterations of the last time step's first solve: the next one is expected to need
+    /// as many, so its checks before that carry the tangent (NewtonStart).
+    unsigned int      first_solve_iterations = 1;
   };
 } // namespace heart::mechanics

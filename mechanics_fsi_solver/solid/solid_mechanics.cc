@@ -738,6 +738,33 @@ namespace heart::mechanics
       find_loaded_faces();
   }
 
+  void SolidMechanics::pressure_derivative(unsigned int id, dealii::PETScWrappers::MPI::Vector &dR)
+  {
+    reference.gather(ghosted, gathered_now);
+    const bool         with_base = parameters.base >= 0 && id == parameters.base_endocardium;
+    const Tensor<1, 3> v_base    = with_base ? base_direction(false) : Tensor<1, 3>();
+    const unsigned int n         = fe().n_dofs_per_cell();
+    dealii::FullMatrix<double> K; // no tangent
+    dealii::Vector<double>     R(n);
+    dR = 0;
+    for (const auto &face : loaded_faces)
+    {
+      const bool pressed = face.data.id == id, base = with_base && int(face.data.id) == parameters.base;
+      if (!pressed && !base)
+        continue;
+      const unsigned int *at = reference.positions(face.data.cell);
+      for (unsigned int i = 0; i < n; ++i)
+        cell_now[i] = gathered_now[at[i]];
+      R = 0;
+      if (pressed)
+        assemble_pressure(face.data, load, false, K, R);
+      if (base)
+        assemble_base(face.data, load, v_base, false, K, R);
+      BlockPlacement().add_cell(face.data.cell, n, reference.dofs(face.data.cell), R.begin(), nullptr, dR, nullptr);
+    }
+    finish_assembly(dR, nullptr, fixed, true, "mechanics", "", when());
+  }
+
   void SolidMechanics::set_active_tension(const std::vector<double> &tension, const std::vector<double> &stiffness)
   {
     if (tension.size() != own_vertices.size() || (!stiffness.empty() && stiffness.size() != own_vertices.size()))

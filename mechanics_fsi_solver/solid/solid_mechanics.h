@@ -136,6 +136,10 @@ namespace heart::mechanics
     dealii::PETScWrappers::MPI::Vector                  owned_vector() const { return space->owned_vector(); }
     /// The follower pressure on boundary `id` [Pa] from now on (the cavity coupling).
     void set_pressure(unsigned int id, double p);
+    /// ∂R/∂p of that pressure at the current d (zero on clamped DoFs), into `dR`: the follower
+    /// load on boundary `id` and, when it is the endocardium of an energy-consistent base, the
+    /// base's traction. Both are linear in p, so this is their residual at p = 1 Pa (collective).
+    void pressure_derivative(unsigned int id, dealii::PETScWrappers::MPI::Vector &dR);
     /// The active tension field T_act^{n+1} [Pa] and active stiffness K_act [Pa], one value per
     /// entry of local_vertices() (only those of locally owned LV cells are read), so that no
     /// rank holds a field of the whole mesh in the time loop. They replace the uniform Active

@@ -136,6 +136,8 @@ namespace
                              link.receive("p_LV", step, k, p);
                              const double V = lv.V0 + p[0] / circulation::pascal_per_mmHg / E;
                              link.send("V_LV", step, k, {V * circulation::m3_per_mL});
+                             link.send("dVdp_LV", step, k,
+                                       {circulation::m3_per_mL / (E * circulation::pascal_per_mmHg)});
                            },
                            {});
         }

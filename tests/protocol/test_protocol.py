@@ -268,15 +268,15 @@ class ImplicitCoupling(unittest.TestCase):
         self.assertLessEqual(iterations["iqn-ils"], iterations["aitken"], iterations)
 
     def test_cavity_coupling_reproduces_the_0d_ventricle(self):
-        # The stub answers V = V0 + p / E(t) with the Regazzoni 2022 LV: iterated to
-        # convergence in every step, the coupled run must match the elastance model alone,
-        # through the isovolumetric phases too.
+        # The stub answers V = V0 + p / E(t) and dV/dp = 1 / E(t) with the Regazzoni 2022 LV:
+        # iterated to convergence in every step, the coupled run must match the elastance model
+        # alone, through the isovolumetric phases too.
         common = ("subsection Time\n  set Time step = 1e-3\n  set Number of beats = 2\nend\n"
                   "subsection Circulation\n  set Preset = regazzoni2022\n{left}end\n")
         coupled = (f"subsection Scene\n  set Name = cavity\n  set Participants = circulation:1, mechanics:1\nend\n"
                    f"subsection Coupling\n  set Deadline = {DEADLINE}\n  set Implicit pairs = circulation:mechanics\n"
-                   "  set Implicit acceleration = iqn-ils\n  set Implicit absolute tolerance = 1e-9\n"
-                   "  set Implicit relative tolerance = 1e-9\nend\n"
+                   "  set Implicit acceleration = constant\n  set Implicit relaxation = 1\n"
+                   "  set Implicit absolute tolerance = 1e-9\n  set Implicit relative tolerance = 1e-9\nend\n"
                    "subsection Mechanics\n  set Left heart = cavity\nend\n"
                    + common.format(left="  set Left heart = cavity\n"))
         alone = ("subsection Scene\n  set Name = cavity_reference\n  set Participants = circulation:1\nend\n"
@@ -288,18 +288,10 @@ class ImplicitCoupling(unittest.TestCase):
         got, want = run.summary(), reference.summary()
         for key in ("EDV_mL", "ESV_mL", "p_LV_max_mmHg", "p_AO_max_mmHg"):
             self.assertAlmostEqual(got[key] / want[key], 1.0, delta=1e-3, msg=key)
-        self.assertLess(got["cavity_iterations_per_step"], 5)
-        # IQN-ILS(1): the previous step's secants make the first update quasi-Newton too.
-        reuse = Launch(self, coupled.replace("set Name = cavity\n", "set Name = cavity_reuse\n").replace(
-            "  set Implicit acceleration = iqn-ils\n", "  set Implicit acceleration = iqn-ils\n"
-            "  set Implicit reuse steps = 1\n"), [(CIRCULATION, 1), (FAKE_FSI, 1)])
-        reuse.expect(0, 30)
-        again = reuse.summary()
-        for key in ("EDV_mL", "ESV_mL", "p_LV_max_mmHg"):
-            self.assertAlmostEqual(again[key] / want[key], 1.0, delta=1e-3, msg=key)
-        self.assertLess(again["cavity_iterations_per_step"], got["cavity_iterations_per_step"])
-        print(f"cavity iterations per step: {got['cavity_iterations_per_step']:.3f}, "
-              f"with reuse {again['cavity_iterations_per_step']:.3f}")
+        # Newton's method with the stub's exact compliance 1/E: on its linear V(p) one update
+        # lands on the solution unless a 0D valve switches within the step.
+        self.assertLess(got["cavity_iterations_per_step"], 2.5)
+        print(f"cavity iterations per step: {got['cavity_iterations_per_step']:.3f}")
 
     def test_no_convergence_is_an_error(self):
         coupling = ("  set Implicit pairs = mechanics:ale\n  set Implicit acceleration = constant\n"

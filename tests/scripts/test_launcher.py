@@ -594,8 +594,9 @@ class Electromechanics(unittest.TestCase):
 class ElectromechanicsWithCirculation(unittest.TestCase):
     """ep_solver, mechanics_fsi_solver and circulation_solver (Left heart = cavity) on the Land
     ellipsoid (3 mm), 20 steps: in every step the cavity pressure is iterated until the 3D
-    cavity volume equals the 0D volume balance; then each program replays alone: to round-off on
-    one rank, within 1e-10 on two."""
+    cavity volume equals the 0D volume balance, by Newton's method with the 3D compliance that
+    mechanics sends (checked against the secant of its solves); then each program replays alone:
+    to round-off on one rank, within 1e-9 on two."""
 
     def test_cavity_volume_matches_the_0d_balance_and_every_program_replays(self):
         with TemporaryFolder() as tmp:
@@ -605,18 +606,21 @@ class ElectromechanicsWithCirculation(unittest.TestCase):
                                                  record=True)
             text = text.replace("subsection Coupling\n",
                                 "subsection Coupling\n  set Implicit pairs = circulation:mechanics\n"
-                                "  set Implicit acceleration = iqn-ils\n  set Implicit relative tolerance = 1e-9\n"
+                                "  set Implicit acceleration = constant\n  set Implicit relaxation = 1\n"
+                                "  set Implicit relative tolerance = 1e-9\n"
                                 "  set Implicit absolute tolerance = 1e-9\n")
             text = text.replace("  set Cavity boundary = 20\n",
                                 "  set Cavity boundary = 20\n  set Cavity pressure source = circulation\n")
-            text += ("subsection Circulation\n  set Left heart = cavity\n"
-                     "  set Cavity elastance estimate = 10\nend\n")
+            text += "subsection Circulation\n  set Left heart = cavity\nend\n"
             path = scene(tmp, text, "emc.prm")
             r = run([PYTHON, LAUNCHER, "run", path], tmp, timeout=600)
             self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
             s = json.loads((tmp / "emc" / "summary.json").read_text())
             self.assertGreaterEqual(s["cavity_iterations_per_step"], 2)
             self.assertLess(s["cavity_iterations_per_step"], 8)
+            # The compliance dV_3D/dp against the secant of each step's first two solves, which
+            # differ from it by O(p_1 - p_0).
+            self.assertLess(s["cavity_compliance_secant_difference_median"], 1e-3)
             with open(tmp / "emc" / "dynamics.csv") as f:
                 mechanics = list(csv.DictReader(f))
             with open(tmp / "emc" / "circulation.csv") as f:
@@ -639,10 +643,11 @@ class ElectromechanicsWithCirculation(unittest.TestCase):
                               "--replay", tmp / "emc" / "recording"], tmp, timeout=600)
                 self.assertEqual(replay.returncode, 0, program + ": " + replay.stdout + replay.stderr)
                 self.assertIn("replay: channel", replay.stdout + replay.stderr)
-            # On another rank count the sums run in another order: within 1e-10 (relative), not
-            # bitwise (measured: the differences fail 1e-12).
+            # On another rank count the sums run in another order: within 1e-9 (relative), not
+            # bitwise. Measured: d and V_LV within 1e-10 (they fail 1e-12); dV/dp, one linear
+            # solve to the linear tolerance, 1.3e-10.
             loose = scene(tmp, text.replace("subsection Coupling\n",
-                                            "subsection Coupling\n  set Replay tolerance = 1e-10\n"), "emc_2.prm")
+                                            "subsection Coupling\n  set Replay tolerance = 1e-9\n"), "emc_2.prm")
             for program in ("ep_solver", "mechanics_fsi_solver"):
                 replay = run(["mpirun", "--oversubscribe", "-np", 2, BUILD / "bin" / program, loose,
                               "--replay", tmp / "emc" / "recording"], tmp, timeout=600)
