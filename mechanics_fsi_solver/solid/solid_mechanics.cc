@@ -752,9 +752,7 @@ namespace heart::mechanics
       const bool pressed = face.data.id == id, base = with_base && int(face.data.id) == parameters.base;
       if (!pressed && !base)
         continue;
-      const unsigned int *at = reference.positions(face.data.cell);
-      for (unsigned int i = 0; i < n; ++i)
-        cell_now[i] = gathered_now[at[i]];
+      load_cell_values(face.data.cell);
       R = 0;
       if (pressed)
         assemble_pressure(face.data, load, false, K, R);
