@@ -309,12 +309,10 @@ namespace heart::circulation
       }
     // With a 3D fluid: flows in, an explicit RK4 step, pressures out.
     Timers::Section &exchange = timers.section("coupling exchange");
-    double           dQ_dt    = 0;
     if (fluid)
       {
         Timers::Scope scope(exchange);
         const auto [Q_PV, Q_AV] = fluid->receive_flows(step);
-        dQ_dt = step > 1 ? (Q_PV - c[Q_VEN_PUL]) / dt : 0.0;
         model->set_left_heart_flows(c, Q_PV, Q_AV);
       }
     {
@@ -324,8 +322,10 @@ namespace heart::circulation
     if (fluid)
       {
         Timers::Scope scope(exchange);
-        fluid->send_pressures(step, model->pulmonary_outlet_pressure(c, dQ_dt),
-                              model->evaluate(t + dt, c).p_AO);
+        // With their derivatives by the sections' outward flux (-Q_PV at the veins, Q_AV at the
+        // aorta), so that the fluid takes R and L implicitly (coupling_lib/left_heart_flow.h).
+        fluid->send_pressures(step, {model->pulmonary_outlet_pressure(c), model->pulmonary_vein_impedance(dt)},
+                              {model->evaluate(t + dt, c).p_AO, parameters.R_upstream_SYS});
       }
   }
 

@@ -22,9 +22,14 @@ namespace heart::circulation
     external_Q_AV = aortic;
   }
 
-  double ClosedLoopCirculation::pulmonary_outlet_pressure(const State &c, double dQ_dt) const
+  double ClosedLoopCirculation::pulmonary_outlet_pressure(const State &c) const
   {
-    return c[p_VEN_PUL] - parameters.VEN_PUL.R * c[Q_VEN_PUL] - parameters.VEN_PUL.L * dQ_dt;
+    return c[p_VEN_PUL] - parameters.VEN_PUL.R * c[Q_VEN_PUL];
+  }
+
+  double ClosedLoopCirculation::pulmonary_vein_impedance(double dt) const
+  {
+    return parameters.VEN_PUL.R + parameters.VEN_PUL.L / dt;
   }
 
 

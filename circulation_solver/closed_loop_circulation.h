@@ -48,9 +48,14 @@ namespace heart::circulation
     /// With a 3D LV cavity: the cavity pressure of this iteration [mmHg].
     void set_cavity_pressure(double p) { cavity_pressure = p; }
 
-    /// Pressure at the pulmonary-vein outlet, p_LA^in = p_VEN^PUL - R Q - L dQ/dt, with
-    /// dQ/dt over the last step (reference paper, appendix B, last equation).
-    double pulmonary_outlet_pressure(const State &c, double dQ_VEN_PUL_dt) const;
+    /// Pressure at the pulmonary-vein outlet, p_LA^in = p_VEN^PUL - R Q - L dQ/dt (reference
+    /// paper, appendix B, last equation), without its inertia: p_VEN^PUL - R Q at the flow of
+    /// c. A 3D step that ends at the flow Q' takes p - Z (Q' - Q), Z = R + L/Δt
+    /// (pulmonary_vein_impedance), which is the equation with dQ/dt = (Q' - Q)/Δt, implicit.
+    double pulmonary_outlet_pressure(const State &c) const;
+    /// Z = -dp_LA^in/dQ over a step Δt [mmHg s/mL]. The change of p_VEN^PUL itself with Q
+    /// within the step (Δt/C, 5e-6 of Z for the reference paper's veins) is left out.
+    double pulmonary_vein_impedance(double dt) const;
 
     Algebraic evaluate(double t, const State &c) const;
     /// dc/dt at (t, c).

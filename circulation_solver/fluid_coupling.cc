@@ -22,9 +22,10 @@ namespace heart::circulation
     return {Q_PV[0] / m3_per_mL, Q_AV[0] / m3_per_mL};
   }
 
-  void FluidCoupling::send_pressures(long step, double p_in, double p_out)
+  void FluidCoupling::send_pressures(long step, SectionPressure p_in, SectionPressure p_out)
   {
-    coupling->send("p_in", step, 0, {p_in * pascal_per_mmHg});
-    coupling->send("p_out", step, 0, {p_out * pascal_per_mmHg});
+    const double impedance = pascal_per_mmHg / m3_per_mL; // mmHg s/mL -> Pa s/m^3
+    coupling->send("p_in", step, 0, {p_in.p * pascal_per_mmHg, p_in.dp_dF * impedance});
+    coupling->send("p_out", step, 0, {p_out.p * pascal_per_mmHg, p_out.dp_dF * impedance});
   }
 } // namespace heart::circulation

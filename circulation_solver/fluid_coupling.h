@@ -19,8 +19,13 @@ namespace heart::circulation
 
     /// Q_PV and Q_AV of step `step` [mL/s].
     std::pair<double, double> receive_flows(long step);
-    /// p_in and p_out after the step [mmHg].
-    void send_pressures(long step, double p_in, double p_out);
+    /// A section pressure [mmHg] and its derivative by the section's outward flux [mmHg s/mL].
+    struct SectionPressure
+    {
+      double p, dp_dF;
+    };
+    /// p_in and p_out after the step.
+    void send_pressures(long step, SectionPressure p_in, SectionPressure p_out);
     std::vector<coupling::ReplayDifference> finish() { return coupling->finish(); }
 
     static std::vector<coupling::ChannelSpec> channels();

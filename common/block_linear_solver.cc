@@ -31,44 +31,6 @@ namespace heart
   {
     if (ksp)
       KSPDestroy(&ksp);
-    if (shell)
-      MatDestroy(&shell);
-  }
-
-  PetscErrorCode BlockLinearSolver::apply_with_low_rank(Mat A, Vec x, Vec y)
-  {
-    void *context;
-    PetscCall(MatShellGetContext(A, &context));
-    const auto        &self = *static_cast<const BlockLinearSolver *>(context);
-    const LowRankTerm &term = *self.low_rank;
-    const std::size_t  rank = term.u.size();
-    std::vector<Vec>   u(rank), v(rank);
-    for (std::size_t c = 0; c < rank; ++c)
-      u[c] = term.u[c], v[c] = term.v[c];
-    std::vector<PetscScalar> dots(rank);
-    PetscCall(MatMult(self.matrix.petsc(), x, y));
-    PetscCall(VecMDot(x, PetscInt(rank), v.data(), dots.data())); // one reduction for all of them
-    PetscCall(VecMAXPY(y, PetscInt(rank), dots.data(), u.data()));
-    return 0;
-  }
-
-  Mat BlockLinearSolver::operator_now()
-  {
-    if (!low_rank || !low_rank->active)
-      return matrix.petsc();
-    if (!shell)
-    {
-      Mat      K = matrix.petsc();
-      PetscInt m, n, M, N;
-      check_petsc(MatGetLocalSize(K, &m, &n), "MatGetLocalSize");
-      check_petsc(MatGetSize(K, &M, &N), "MatGetSize");
-      MPI_Comm comm;
-      check_petsc(PetscObjectGetComm(reinterpret_cast<PetscObject>(K), &comm), "PetscObjectGetComm");
-      check_petsc(MatCreateShell(comm, m, n, M, N, this, &shell), "MatCreateShell");
-      check_petsc(MatShellSetOperation(shell, MATOP_MULT, reinterpret_cast<void (*)(void)>(apply_with_low_rank)),
-                  "MatShellSetOperation");
-    }
-    return shell;
   }
 
   unsigned int BlockLinearSolver::solve(const dealii::PETScWrappers::MPI::Vector &b, dealii::PETScWrappers::MPI::Vector &x,
@@ -79,7 +41,7 @@ namespace heart
       {
         PC pc;
         check_petsc(KSPGetPC(ksp, &pc), "KSPGetPC");
-        check_petsc(KSPSetOperators(ksp, operator_now(), matrix.petsc()), "KSPSetOperators");
+        check_petsc(KSPSetOperators(ksp, op.get(matrix.petsc()), matrix.petsc()), "KSPSetOperators");
         if (method == Method::direct)
         {
           check_petsc(PCSetType(pc, PCLU), "PCSetType");
@@ -95,7 +57,7 @@ namespace heart
       }
       // The same matrix object and pattern: PETSc refactors numerically (the LU keeps its
       // symbolic analysis) or rebuilds the hierarchy only when asked.
-      check_petsc(KSPSetOperators(ksp, operator_now(), matrix.petsc()), "KSPSetOperators");
+      check_petsc(KSPSetOperators(ksp, op.get(matrix.petsc()), matrix.petsc()), "KSPSetOperators");
       const bool reusing = !(new_hierarchy || setups == 0);
       check_petsc(KSPSetReusePreconditioner(ksp, reusing ? PETSC_TRUE : PETSC_FALSE), "KSPSetReusePreconditioner");
       setups += !reusing;

@@ -6,6 +6,7 @@
 #include <deal.II/lac/petsc_vector.h>
 
 #include "cell_matrix.h"
+#include "low_rank_operator.h"
 #include "newton_solver.h"
 
 #include <petscksp.h>
@@ -15,15 +16,6 @@
 
 namespace heart
 {
-  /// A part of a system matrix that a sparse matrix cannot hold: A = K + Σ_c u_c v_cᵀ, a dense
-  /// coupling of a few DoF sets through a few global quantities (the energy-consistent base's
-  /// direction). Inactive: A = K.
-  struct LowRankTerm
-  {
-    std::vector<dealii::PETScWrappers::MPI::Vector> u, v;
-    bool                                            active = false;
-  };
-
   /// The linear systems of a displacement field (the solid, the ALE lifting): a CellMatrix with
   /// block size 3 (the driver's), solved by GMRES (CG for a symmetric positive definite matrix)
   /// with smoothed aggregation AMG (PETSc GAMG) that knows the six rigid-body modes, built from
@@ -49,9 +41,8 @@ namespace heart
     BlockLinearSolver &operator=(const BlockLinearSolver &) = delete;
 
     /// From now on the operator is the matrix plus `term` (when active): GMRES solves with it,
-    /// preconditioned by the LU or AMG of the matrix alone. A rank-r term costs GMRES about r
-    /// more iterations (the preconditioned operator is the identity plus a rank-r matrix).
-    void add_low_rank(const LowRankTerm &term) { low_rank = &term; }
+    /// preconditioned by the LU or AMG of the matrix alone (LowRankOperator).
+    void add_low_rank(const LowRankTerm &term) { op.add(term); }
 
     /// Solves A x = b to the relative tolerance. The AMG hierarchy is rebuilt when asked
     /// (and whenever a reused one fails to converge); a solve that still fails throws.
@@ -72,13 +63,8 @@ namespace heart
     }
 
   private:
-    /// The operator GMRES applies: the matrix, or a shell adding the active low-rank term.
-    Mat operator_now();
-    static PetscErrorCode apply_with_low_rank(Mat shell, Vec x, Vec y);
-
     const CellMatrix   &matrix;
-    const LowRankTerm  *low_rank = nullptr;
-    Mat                 shell    = nullptr;
+    LowRankOperator     op;
     KSP                 ksp = nullptr;
     std::vector<double> coordinates;
     unsigned int        setups = 0;

@@ -31,7 +31,7 @@ namespace heart
       KSPDestroy(&ksp);
   }
 
-  unsigned int ReusedPreconditioner::solve(Mat matrix, const dealii::PETScWrappers::MPI::Vector &b,
+  unsigned int ReusedPreconditioner::solve(Mat op, Mat matrix, const dealii::PETScWrappers::MPI::Vector &b,
                                            dealii::PETScWrappers::MPI::Vector &x, double tolerance, bool rebuild)
   {
     auto attempt = [&](bool fresh) {
@@ -42,7 +42,7 @@ namespace heart
           check_petsc(KSPDestroy(&ksp), "KSPDestroy");
         ksp = create();
       }
-      check_petsc(KSPSetOperators(ksp, matrix, matrix), "KSPSetOperators");
+      check_petsc(KSPSetOperators(ksp, op, matrix), "KSPSetOperators");
       check_petsc(KSPSetReusePreconditioner(ksp, reuse ? PETSC_TRUE : PETSC_FALSE), "KSPSetReusePreconditioner");
       n_setups += !reuse;
       check_petsc(KSPSetTolerances(ksp, tolerance, 1e-300, PETSC_DEFAULT, reuse ? 200 : 1000), "KSPSetTolerances");

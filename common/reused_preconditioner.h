@@ -34,10 +34,11 @@ namespace heart
     ReusedPreconditioner(const ReusedPreconditioner &) = delete;
     ReusedPreconditioner &operator=(const ReusedPreconditioner &) = delete;
 
-    /// A solve that still fails throws a RunError with the reason, the iterations and the
-    /// residual. Returns the iterations.
-    unsigned int solve(Mat matrix, const dealii::PETScWrappers::MPI::Vector &b, dealii::PETScWrappers::MPI::Vector &x,
-                       double relative_tolerance, bool rebuild);
+    /// Solves with the operator `op` (the matrix, or a LowRankOperator's shell around it),
+    /// preconditioned from `matrix`. A solve that still fails throws a RunError with the
+    /// reason, the iterations and the residual. Returns the iterations.
+    unsigned int solve(Mat op, Mat matrix, const dealii::PETScWrappers::MPI::Vector &b,
+                       dealii::PETScWrappers::MPI::Vector &x, double relative_tolerance, bool rebuild);
     unsigned int setups() const { return n_setups; }
 
   private:

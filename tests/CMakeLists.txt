@@ -109,3 +109,6 @@ target_link_libraries(valve_tests fluid_dynamics)
 
 # The valves following the fluid domain's motion.
 heart_mpi_gtest(valve_motion fluid_dynamics mechanics/test_valve_motion.cc)
+
+# A 0D pressure on fluid sections, implicit: residual and Jacobian (its rank-one term).
+heart_mpi_gtest(section_impedance fluid_dynamics mechanics/test_section_impedance.cc)

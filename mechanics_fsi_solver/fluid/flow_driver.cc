@@ -37,6 +37,7 @@ namespace heart::mechanics
     , newton(fluid, jacobian, linear, space.owned_vector(), settings(p), context.timers)
     , series(context.comm, context.output_dir, "flow")
   {
+    linear.add_low_rank(fluid.low_rank());
     fluid.track(p.pressure_points);
     if (p.reference_velocity == "womersley")
     {

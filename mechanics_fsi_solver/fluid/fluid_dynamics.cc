@@ -310,7 +310,10 @@ namespace heart::mechanics
     Timers::Scope scope(timers.section(assembly_timer(jacobian)));
     residual                   = 0;
     const std::string inverted = add_cell_terms(residual, jacobian, BlockPlacement());
-    return finish_assembly(residual, jacobian, dirichlet, constrain, "fluid", inverted, when());
+    const double      norm     = finish_assembly(residual, jacobian, dirichlet, constrain, "fluid", inverted, when());
+    if (jacobian && impedance.active)
+      heart::constrain(impedance, dirichlet);
+    return norm;
   }
 
   std::string FluidDynamics::when() const { return "at t = " + std::to_string(time) + " s"; }
@@ -332,6 +335,7 @@ namespace heart::mechanics
   {
     space.gather(old, gathered_old);
     space.gather(extrapolated, gathered_w);
+    update_impedance_sections(residual, jacobian != nullptr, placement);
     VmsLesElement::State  s;
     VmsLesElement::Vector R;
     auto                  K = std::make_unique<VmsLesElement::Matrix>();
@@ -549,6 +553,72 @@ namespace heart::mechanics
       displacement[i]  = d[i];
     }
     lifted = lifted || p.mesh_motion.empty();
+  }
+
+  void FluidDynamics::set_section_pressure(const std::vector<unsigned int> &ids, double p0, double Z, double F0)
+  {
+    for (auto &group : impedance_sections)
+      if (group.ids == ids)
+      {
+        group = {ids, p0, Z, F0};
+        return;
+      }
+    impedance_sections.push_back({ids, p0, Z, F0});
+  }
+
+  void FluidDynamics::update_impedance_sections(const dealii::PETScWrappers::MPI::Vector &layout, bool jacobian,
+                                                const BlockPlacement &placement)
+  {
+    if (jacobian)
+    {
+      impedance.u.clear();
+      impedance.v.clear();
+    }
+    for (const auto &group : impedance_sections)
+    {
+      const double pressure = group.p0 + group.Z * (flow_rate(group.ids) - group.F0);
+      for (const unsigned int id : group.ids)
+        section_pressure[id] = pressure;
+      if (!jacobian || !(group.Z > 0))
+        continue;
+      // Rows b placed as the cells' residuals, columns b as their Jacobian columns (with the
+      // placement's factors: a monolithic FSI's Σ velocities are its wall's (d - d^n)/Δt).
+      dealii::PETScWrappers::MPI::Vector rows(layout), columns(layout);
+      rows    = 0;
+      columns = 0;
+      for (const Face &face : faces)
+      {
+        if (std::find(group.ids.begin(), group.ids.end(), face.id) == group.ids.end())
+          continue;
+        const auto            n = area_normal(face, vertices(face.cell));
+        VmsLesElement::Vector b{};
+        for (const unsigned int v : face.vertex)
+          for (unsigned int c = 0; c < 3; ++c)
+            b[4 * v + c] = n[c] / 3;
+        const std::size_t                      k    = face.cell;
+        const dealii::types::global_dof_index *own  = &dofs[16 * k];
+        const dealii::types::global_dof_index *cols = placement.dofs.empty() ? own : placement.dofs.data() + 16 * k;
+        placement.add_cell(unsigned(k), VmsLesElement::n_dofs, own, b.data(), nullptr, rows, nullptr);
+        for (unsigned int i = 0; i < VmsLesElement::n_dofs; ++i)
+          b[i] *= placement.column_factor.empty() ? 1.0 : placement.column_factor[16 * k + i];
+        columns.add(VmsLesElement::n_dofs, cols, b.data());
+      }
+      rows.compress(dealii::VectorOperation::add);
+      columns.compress(dealii::VectorOperation::add);
+      rows *= group.Z;
+      impedance.u.push_back(std::move(rows));
+      impedance.v.push_back(std::move(columns));
+    }
+    if (jacobian)
+      impedance.active = !impedance.u.empty();
+  }
+
+  double FluidDynamics::flow_rate(const std::vector<unsigned int> &ids) const
+  {
+    double flow = 0;
+    for (const unsigned int id : ids)
+      flow += flow_rate(id);
+    return flow;
   }
 
   double FluidDynamics::flow_rate(unsigned int id) const

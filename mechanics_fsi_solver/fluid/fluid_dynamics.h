@@ -3,6 +3,7 @@
 #include "case_valves.h"
 #include "cell_matrix.h"
 #include "fluid_parameters.h"
+#include "low_rank_operator.h"
 #include "newton_solver.h"
 #include "riis_valve.h"
 #include "simplex_space.h"
@@ -90,11 +91,22 @@ namespace heart::mechanics
     /// configuration) [Pa]; a sphere that holds none of them is a RunError naming it.
     double mean_pressure_in(const CaseControlVolume &volume) const;
 
-    /// p_N of a section whose pressure comes from outside (circulation_solver) [Pa].
+    /// p_N of a section whose pressure comes from outside [Pa].
     void set_section_pressure(unsigned int id, double pressure) { section_pressure[id] = pressure; }
+    /// The sections `ids` share the pressure of a 0D model [Pa], implicit in the step:
+    /// p = p0 + Z (F - F0), F the outward flux Σ ∫ (u - u_ALE)·n over them at the solution, F0
+    /// the flux p0 was computed for [m^3/s], Z = dp/dF >= 0 [Pa s/m^3] (the pulmonary veins'
+    /// R + L/Δt). The Jacobian then carries Z b bᵀ, b_i = ∫ N_i·n over the sections
+    /// (low_rank()), and p follows every iterate.
+    void set_section_pressure(const std::vector<unsigned int> &ids, double p0, double Z, double F0);
+    /// The sections' impedance term of the last Jacobian, in its system's layout (active when
+    /// some Z > 0); the system's constrained rows are the caller's to zero (constrain()).
+    LowRankTerm &low_rank() { return impedance; }
 
     /// ∫ (u - u_ALE)·n over the faces with boundary id `id` (outward n) [m^3/s].
     double flow_rate(unsigned int id) const;
+    /// The same summed over the sections `ids`.
+    double flow_rate(const std::vector<unsigned int> &ids) const;
     /// Mean pressure over the faces with boundary id `id` [Pa].
     double mean_pressure(unsigned int id) const;
     /// Pressure at points (located once by track(); on every rank) [Pa].
@@ -171,6 +183,18 @@ namespace heart::mechanics
     dealii::FunctionParser<3>          velocity, motion;
     std::map<unsigned int, std::unique_ptr<dealii::FunctionParser<1>>> pressures;
     std::map<unsigned int, double>     section_pressure; ///< p_N of the current step
+    /// Sections sharing a 0D pressure p0 + Z (F - F0) (set_section_pressure).
+    struct ImpedanceSections
+    {
+      std::vector<unsigned int> ids;
+      double                    p0 = 0, Z = 0, F0 = 0;
+    };
+    std::vector<ImpedanceSections> impedance_sections;
+    LowRankTerm                    impedance;
+    /// p of each group at the current iterate into section_pressure (collective), and with a
+    /// Jacobian the term Z b bᵀ placed as the cells are.
+    void update_impedance_sections(const dealii::PETScWrappers::MPI::Vector &layout, bool jacobian,
+                                   const BlockPlacement &placement);
     double                             time = 0;
     /// u (owned) and with ghosts; u^n and the extrapolated state, with ghosts.
     dealii::PETScWrappers::MPI::Vector u, ghosted, old, extrapolated;

@@ -69,6 +69,6 @@ namespace heart::mechanics
   unsigned int FluidLinearSolver::solve(const dealii::PETScWrappers::MPI::Vector &b,
                                         dealii::PETScWrappers::MPI::Vector &x, double tolerance, bool rebuild)
   {
-    return reuse.solve(matrix.petsc(), b, x, tolerance, rebuild);
+    return reuse.solve(op.get(matrix.petsc()), matrix.petsc(), b, x, tolerance, rebuild);
   }
 } // namespace heart::mechanics

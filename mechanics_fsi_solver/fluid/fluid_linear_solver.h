@@ -2,6 +2,7 @@
 
 #include "cell_matrix.h"
 #include "newton_solver.h"
+#include "low_rank_operator.h"
 #include "reused_preconditioner.h"
 
 #include <deal.II/lac/petsc_vector.h>
@@ -36,9 +37,13 @@ namespace heart::mechanics
     unsigned int solve(const dealii::PETScWrappers::MPI::Vector &b, dealii::PETScWrappers::MPI::Vector &x,
                        double relative_tolerance, bool rebuild_preconditioner) override;
     unsigned int n_preconditioner_setups() const override { return reuse.setups(); }
+    /// From now on the operator is the matrix plus `term` (when active), preconditioned as the
+    /// matrix alone (LowRankOperator): the sections' 0D impedance (FluidDynamics).
+    void add_low_rank(const LowRankTerm &term) { op.add(term); }
 
   private:
     const CellMatrix    &matrix;
+    LowRankOperator      op;
     ReusedPreconditioner reuse;
   };
 

@@ -52,6 +52,7 @@ namespace heart::mechanics
     , flow_series(context.comm, context.output_dir, "flow")
     , wall_series(context.comm, context.output_dir, "wall")
   {
+    linear.add_low_rank(fluid.low_rank());
     std::vector<dealii::Point<3>> axis, wall;
     for (const double z : p.stations)
     {

@@ -4,6 +4,7 @@
 #include "fluid_linear_solver.h"
 #include "fsi_interface.h"
 #include "newton_solver.h"
+#include "low_rank_operator.h"
 #include "reused_preconditioner.h"
 
 #include <deal.II/base/point.h>
@@ -51,6 +52,9 @@ namespace heart::mechanics
     unsigned int solve(const dealii::PETScWrappers::MPI::Vector &b, dealii::PETScWrappers::MPI::Vector &x,
                        double relative_tolerance, bool rebuild_preconditioner) override;
     unsigned int n_preconditioner_setups() const override { return reuse.setups(); }
+    /// From now on the operator is the matrix plus `term` (when active), preconditioned as the
+    /// matrix alone (LowRankOperator): the sections' 0D impedance (FluidDynamics).
+    void add_low_rank(const LowRankTerm &term) { op.add(term); }
 
   private:
     /// GMRES and the block preconditioner on the system's matrix, set up on it.
@@ -62,6 +66,7 @@ namespace heart::mechanics
     IS                  fluid_rows = nullptr, solid_rows = nullptr;
     PC                  solid_pc = nullptr;
     std::vector<double>  coordinates;
+    LowRankOperator      op;
     ReusedPreconditioner reuse;
   };
 } // namespace heart::mechanics

@@ -42,7 +42,10 @@ namespace heart::mechanics
     Timers::Scope     scope(timers.section("fsi assembly end (sums, Dirichlet rows)"));
     const std::string rejected = !fluid_rejected.empty() ? "fluid: " + fluid_rejected
                                  : solid_rejected.empty() ? std::string() : "solid: " + solid_rejected;
-    return finish_assembly(residual, jacobian, fixed, true, "fsi", rejected, fluid.when());
+    const double norm = finish_assembly(residual, jacobian, fixed, true, "fsi", rejected, fluid.when());
+    if (jacobian && fluid.low_rank().active)
+      constrain(fluid.low_rank(), fixed);
+    return norm;
   }
 
   void FsiSystem::update(const dealii::PETScWrappers::MPI::Vector &increment)

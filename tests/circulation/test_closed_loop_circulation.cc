@@ -173,6 +173,10 @@ TEST(ClosedLoopCirculation, ExternalLeftHeartTakesTheGivenFlows)
                     p.AR_PUL.C * d[p_AR_PUL] + p.VEN_PUL.C * d[p_VEN_PUL];
   EXPECT_NEAR(dV, 300.0 - 90.0, 1e-9);
   EXPECT_NEAR(model.evaluate(0.2, c).p_AO, c[p_AR_SYS] + 0.07 * 300.0, 1e-12);
-  EXPECT_NEAR(model.pulmonary_outlet_pressure(c, 50.0), c[p_VEN_PUL] - 0.025 * 90.0 - 2.083e-4 * 50.0,
-              1e-12);
+  EXPECT_NEAR(model.pulmonary_outlet_pressure(c), c[p_VEN_PUL] - 0.025 * 90.0, 1e-12);
+  // A 3D step that ends at Q' = 95 mL/s: p - Z (Q' - Q) is appendix B's p_LA^in with
+  // dQ/dt = (Q' - Q)/Δt at Q'.
+  const double dt = 2e-4, Q_end = 95.0;
+  EXPECT_NEAR(model.pulmonary_outlet_pressure(c) - model.pulmonary_vein_impedance(dt) * (Q_end - 90.0),
+              c[p_VEN_PUL] - 0.025 * Q_end - 2.083e-4 * (Q_end - 90.0) / dt, 1e-12);
 }

@@ -1,11 +1,15 @@
 // ReusedPreconditioner (common/reused_preconditioner.h) on a 1D Laplacian: a kept
 // preconditioner is reused, every build is on a new KSP, a stale one is rebuilt without being
-// asked, and a solve that cannot converge is an error. On one rank and, through mpirun -np 2,
-// on two; the solution is checked by its true residual.
+// asked, and a solve that cannot converge is an error. A LowRankOperator (common/
+// low_rank_operator.h) solved with the preconditioner of its sparse part gives the
+// Sherman–Morrison solution. On one rank and, through mpirun -np 2, on two; the solution is
+// checked by its true residual.
 #include "cell_matrix.h"
 #include "errors.h"
+#include "low_rank_operator.h"
 #include "reused_preconditioner.h"
 
+#include <deal.II/base/mpi.h>
 #include <deal.II/lac/petsc_vector.h>
 
 #include <gtest/gtest.h>
@@ -108,18 +112,18 @@ namespace
   TEST_F(Fixture, KeepsThePreconditionerUntilAskedAndBuildsOnANewKsp)
   {
     Solver solver(a.matrix);
-    solver.reuse.solve(a.matrix, b, x, 1e-10, false);
+    solver.reuse.solve(a.matrix, a.matrix, b, x, 1e-10, false);
     EXPECT_LT(relative_residual(a.matrix, b, x), 1e-10);
     EXPECT_EQ(solver.reuse.setups(), 1u);
 
     x = 0;
-    solver.reuse.solve(a.matrix, b, x, 1e-10, false);
+    solver.reuse.solve(a.matrix, a.matrix, b, x, 1e-10, false);
     EXPECT_LT(relative_residual(a.matrix, b, x), 1e-10);
     EXPECT_EQ(solver.reuse.setups(), 1u);
     EXPECT_EQ(solver.created, 1u);
 
     x = 0;
-    solver.reuse.solve(a.matrix, b, x, 1e-10, true);
+    solver.reuse.solve(a.matrix, a.matrix, b, x, 1e-10, true);
     EXPECT_LT(relative_residual(a.matrix, b, x), 1e-10);
     EXPECT_EQ(solver.reuse.setups(), 2u);
     EXPECT_EQ(solver.created, 2u);
@@ -128,18 +132,18 @@ namespace
   TEST_F(Fixture, RebuildsAStalePreconditionerUnasked)
   {
     Solver solver(a.matrix);
-    const unsigned int fresh = solver.reuse.solve(a.matrix, b, x, 1e-10, false);
+    const unsigned int fresh = solver.reuse.solve(a.matrix, a.matrix, b, x, 1e-10, false);
     // Far from the matrix it was built on, the kept preconditioner needs many more iterations:
     // that solve still converges, and the next one is made on a new build.
     a.fill([](PetscInt i, PetscInt) { return 2.05 + 40.0 * (i % 7 == 0); });
     x                        = 0;
-    const unsigned int stale = solver.reuse.solve(a.matrix, b, x, 1e-10, false);
+    const unsigned int stale = solver.reuse.solve(a.matrix, a.matrix, b, x, 1e-10, false);
     EXPECT_LT(relative_residual(a.matrix, b, x), 1e-10);
     EXPECT_GT(stale, 2 * fresh + 5);
     EXPECT_EQ(solver.reuse.setups(), 1u);
 
     x                          = 0;
-    const unsigned int rebuilt = solver.reuse.solve(a.matrix, b, x, 1e-10, false);
+    const unsigned int rebuilt = solver.reuse.solve(a.matrix, a.matrix, b, x, 1e-10, false);
     EXPECT_LT(relative_residual(a.matrix, b, x), 1e-10);
     EXPECT_EQ(solver.reuse.setups(), 2u);
     EXPECT_LT(rebuilt, stale);
@@ -156,7 +160,7 @@ namespace
     Solver solver(a.matrix, PCJACOBI);
     try
     {
-      solver.reuse.solve(a.matrix, b, x, 1e-10, false);
+      solver.reuse.solve(a.matrix, a.matrix, b, x, 1e-10, false);
       FAIL() << "no error";
     }
     catch (const heart::RunError &e)
@@ -165,5 +169,53 @@ namespace
     }
     // The first build failed, so the solve was repeated on a second one.
     EXPECT_EQ(solver.created, 2u);
+  }
+
+  TEST_F(Fixture, ALowRankTermIsSolvedWithThePreconditionerOfTheSparsePart)
+  {
+    // A = K + Z w wᵀ with w the sum of the first rows' unit vectors: the shape of a 0D
+    // impedance on a section (docs/fluid.md). Against Sherman–Morrison from two solves with K:
+    // x = y - (wᵀy / (1/Z + wᵀs)) s, y = K⁻¹b, s = K⁻¹w.
+    const double            Z = 3.0;
+    heart::LowRankTerm      term;
+    dealii::PETScWrappers::MPI::Vector w(b);
+    w = 0;
+    for (PetscInt i = 0; i < 10; ++i)
+      if (owned_rows(a.matrix).is_element(i))
+        w(i) = 1.0;
+    w.compress(dealii::VectorOperation::insert);
+    term.u = {w};
+    term.u[0] *= Z;
+    term.v = {w};
+    term.active = true;
+    heart::LowRankOperator op;
+    op.add(term);
+    Mat A = op.get(a.matrix);
+    ASSERT_NE(A, a.matrix);
+
+    Solver plain(a.matrix);
+    dealii::PETScWrappers::MPI::Vector y(b), s(b);
+    const unsigned int plain_iterations = plain.reuse.solve(a.matrix, a.matrix, b, y, 1e-12, false);
+    plain.reuse.solve(a.matrix, a.matrix, w, s, 1e-12, false);
+    dealii::PETScWrappers::MPI::Vector expected(y);
+    expected.add(-(w * y) / (1.0 / Z + w * s), s);
+
+    Solver             low_rank(a.matrix);
+    const unsigned int iterations = low_rank.reuse.solve(A, a.matrix, b, x, 1e-10, false);
+    EXPECT_LT(relative_residual(A, b, x), 1e-10);
+    x -= expected;
+    EXPECT_LT(x.l2_norm(), 1e-8 * expected.l2_norm());
+    // ILU(0) is exact for K on one rank: the term costs about one iteration more.
+    EXPECT_LE(iterations, plain_iterations + 2) << plain_iterations;
+
+    // Inactive, the operator is the matrix itself; constrained rows leave the term.
+    term.active = false;
+    EXPECT_EQ(op.get(a.matrix), a.matrix);
+    std::vector<PetscInt> rows;
+    for (PetscInt i = 0; i < 10; ++i)
+      if (owned_rows(a.matrix).is_element(i))
+        rows.push_back(i);
+    heart::constrain(term, rows);
+    EXPECT_EQ(term.v[0].l2_norm(), 0.0);
   }
 } // namespace

@@ -3,7 +3,8 @@ the 5 mm left heart, with all four programs in one launch (ep_solver, ale_solver
 mechanics_fsi_solver in FSI mode with the RIIS valves, circulation_solver with the 3D left
 heart). The blood that leaves the 0D circulation is the blood the 3D domain gains, the fluid
 domain's volume change is its section inflow, Newton converges in every step, and each program
-replays its recorded inputs alone."""
+replays its recorded inputs alone. The pulmonary veins' inertia enters the fluid's step
+implicitly, and the inflow accelerates smoothly from rest."""
 
 import csv
 import json
@@ -40,6 +41,13 @@ class LeftHeart(unittest.TestCase):
             # veins: blood does cross the 3D-0D interfaces.
             self.assertGreater(trace[-1]["Q_in"], 1e-5)
             self.assertLess(trace[-1]["Q_out"], -1e-5)
+            # The veins' inertia (the paper's L), implicit in the fluid's step: from rest the inflow
+            # accelerates and p_in rises smoothly, below the veins' 17 mmHg. Taken with the flow
+            # of the step before, p_in alternated in sign and grew 1.7x per step
+            # (docs/left_heart.md).
+            p_in, Q_in = [row["p_in"] for row in trace], [row["Q_in"] for row in trace]
+            self.assertTrue(all(0 < a < b < 17 * 133.322 for a, b in zip(p_in, p_in[1:])), p_in)
+            self.assertTrue(all(a < b for a, b in zip(Q_in, Q_in[1:])), Q_in)
             # The fluid mesh of a step holds the wall of the step before: its volume change is the
             # section inflow up to then (P1-P1's divergence error remains).
             self.assertLess(s["volume_balance_relative"], 0.02)
