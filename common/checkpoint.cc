@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <regex>
 #include <set>
@@ -80,23 +81,77 @@ namespace heart
         throw RunError("checkpoint: cannot write the dataset '" + name + "'");
     }
 
-    template <typename T>
-    std::vector<T> read_all(hid_t file, const std::string &path, const std::string &name, hid_t type)
+    /// The length of a 1D dataset, as its writer recorded it.
+    std::uint64_t stored_length(hid_t file, const std::string &path, const std::string &name)
     {
       const hid_t set = H5Dopen2(file, name.c_str(), H5P_DEFAULT);
       if (set < 0)
         throw RunError("checkpoint '" + path + "' has no '" + name + "' (written by another version?)");
-      std::uint64_t length = 0;
+      std::uint64_t length    = 0;
       const hid_t   attribute = H5Aopen(set, "length", H5P_DEFAULT);
       H5Aread(attribute, H5T_NATIVE_UINT64, &length);
       H5Aclose(attribute);
-      std::vector<T> values(std::max<std::uint64_t>(length, 1));
-      const herr_t   status = H5Dread(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data());
+      H5Dclose(set);
+      return length;
+    }
+
+    /// Elements [offset, offset + count) of a 1D dataset. Collective: every rank of the file
+    /// calls it, possibly with count 0; independent: any rank alone.
+    template <typename T>
+    std::vector<T> read_slab(hid_t file, const std::string &path, const std::string &name, hid_t type,
+                             std::uint64_t offset, std::uint64_t count, bool collective = true)
+    {
+      const hid_t set   = H5Dopen2(file, name.c_str(), H5P_DEFAULT);
+      const hid_t space = H5Dget_space(set);
+      hsize_t     start = offset, n = count;
+      if (count > 0)
+        H5Sselect_hyperslab(space, H5S_SELECT_SET, &start, nullptr, &n, nullptr);
+      else
+        H5Sselect_none(space);
+      hsize_t     one    = std::max<hsize_t>(n, 1);
+      const hid_t memory = H5Screate_simple(1, &one, nullptr);
+      if (count == 0)
+        H5Sselect_none(memory);
+      const hid_t transfer = H5Pcreate(H5P_DATASET_XFER);
+      H5Pset_dxpl_mpio(transfer, collective ? H5FD_MPIO_COLLECTIVE : H5FD_MPIO_INDEPENDENT);
+      std::vector<T> values(one);
+      const herr_t   status = H5Dread(set, type, memory, space, transfer, values.data());
+      H5Pclose(transfer);
+      H5Sclose(memory);
+      H5Sclose(space);
       H5Dclose(set);
       if (status < 0)
         throw RunError("checkpoint '" + path + "': cannot read '" + name + "'");
-      values.resize(length);
+      values.resize(count);
       return values;
+    }
+
+    /// The whole dataset, read by this rank alone.
+    template <typename T>
+    std::vector<T> read_all(hid_t file, const std::string &path, const std::string &name, hid_t type)
+    {
+      return read_slab<T>(file, path, name, type, 0, stored_length(file, path, name), false);
+    }
+
+    /// MPI_Alltoallv of `send`, which holds counts[r] elements for rank r in rank order;
+    /// returns what the ranks sent here, in rank order, and their counts.
+    template <typename T>
+    std::vector<T> exchange(MPI_Comm comm, const std::vector<T> &send, const std::vector<int> &counts,
+                            std::vector<int> &received_counts, MPI_Datatype type)
+    {
+      const int size = int(counts.size());
+      received_counts.assign(size, 0);
+      MPI_Alltoall(counts.data(), 1, MPI_INT, received_counts.data(), 1, MPI_INT, comm);
+      std::vector<int> send_offsets(size, 0), receive_offsets(size, 0);
+      for (int r = 1; r < size; ++r)
+      {
+        send_offsets[r]    = send_offsets[r - 1] + counts[r - 1];
+        receive_offsets[r] = receive_offsets[r - 1] + received_counts[r - 1];
+      }
+      std::vector<T> received(std::size_t(receive_offsets[size - 1] + received_counts[size - 1]));
+      MPI_Alltoallv(send.data(), counts.data(), send_offsets.data(), type, received.data(), received_counts.data(),
+                    receive_offsets.data(), type, comm);
+      return received;
     }
 
     template <typename T>
@@ -288,6 +343,7 @@ namespace heart
   CheckpointReader::CheckpointReader(MPI_Comm comm, const std::string &folder, const std::string &participant,
                                      unsigned long step)
     : path(folder + "/" + file_name(participant, step))
+    , comm(comm)
   {
     if (!fs::exists(path))
       throw RunError("checkpoint '" + path + "' does not exist");
@@ -320,26 +376,82 @@ namespace heart
   std::vector<double> CheckpointReader::get_field(const std::string &name, const std::vector<std::uint64_t> &ids,
                                                   unsigned int components) const
   {
-    // Restart only: every rank reads the whole field once and keeps its own entries.
-    const auto stored_ids = read_all<std::uint64_t>(handle, path, name + ".ids", H5T_NATIVE_UINT64);
-    const auto stored     = read_all<double>(handle, path, name, H5T_NATIVE_DOUBLE);
-    if (stored.size() != stored_ids.size() * components)
-      fail(name, "has " + std::to_string(stored.size()) + " values for " + std::to_string(stored_ids.size()) +
+    // Partitioned: rank r reads the r-th slice of the stored entries, and both the stored
+    // entries and the requests meet at rank id % size, which answers the requests. No rank holds
+    // more than its slice and its own entries, whatever the writer's rank count.
+    const std::uint64_t length = stored_length(handle, path, name + ".ids");
+    if (stored_length(handle, path, name) != length * components)
+      fail(name, "has " + std::to_string(stored_length(handle, path, name)) + " values for " + std::to_string(length) +
                    " ids, not " + std::to_string(components) + " components each");
-    std::vector<std::size_t> order(stored_ids.size());
+    int rank, size;
+    MPI_Comm_rank(comm, &rank);
+    MPI_Comm_size(comm, &size);
+    const std::uint64_t first = length * rank / size, count = length * (rank + 1) / size - first;
+    const auto stored_ids = read_slab<std::uint64_t>(handle, path, name + ".ids", H5T_NATIVE_UINT64, first, count);
+    const auto stored = read_slab<double>(handle, path, name, H5T_NATIVE_DOUBLE, first * components, count * components);
+
+    // The stored entries to their meeting ranks.
+    std::vector<std::vector<std::size_t>> to(size);
+    for (std::size_t i = 0; i < stored_ids.size(); ++i)
+      to[stored_ids[i] % size].push_back(i);
+    std::vector<int>           counts(size), value_counts(size), received, received_values;
+    std::vector<std::uint64_t> send_ids;
+    std::vector<double>        send_values;
+    for (int r = 0; r < size; ++r)
+    {
+      counts[r]       = int(to[r].size());
+      value_counts[r] = int(to[r].size() * components);
+      for (const std::size_t i : to[r])
+      {
+        send_ids.push_back(stored_ids[i]);
+        send_values.insert(send_values.end(), stored.begin() + i * components, stored.begin() + (i + 1) * components);
+      }
+    }
+    const auto met_ids    = exchange(comm, send_ids, counts, received, MPI_UINT64_T);
+    const auto met_values = exchange(comm, send_values, value_counts, received_values, MPI_DOUBLE);
+    std::vector<std::size_t> order(met_ids.size());
     for (std::size_t i = 0; i < order.size(); ++i)
       order[i] = i;
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return stored_ids[a] < stored_ids[b]; });
-    std::vector<double> values;
-    values.reserve(ids.size() * components);
-    for (const std::uint64_t id : ids)
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return met_ids[a] < met_ids[b]; });
+
+    // The requests to the same ranks, answered there, and the answers back in request order.
+    std::vector<std::vector<std::size_t>> asked(size);
+    for (std::size_t i = 0; i < ids.size(); ++i)
+      asked[ids[i] % size].push_back(i);
+    std::vector<std::uint64_t> requests;
+    for (int r = 0; r < size; ++r)
+    {
+      counts[r] = int(asked[r].size());
+      for (const std::size_t i : asked[r])
+        requests.push_back(ids[i]);
+    }
+    const auto          requested = exchange(comm, requests, counts, received, MPI_UINT64_T);
+    std::vector<double> answers;
+    std::uint64_t       missing = std::numeric_limits<std::uint64_t>::max();
+    for (const std::uint64_t id : requested)
     {
       const auto it = std::lower_bound(order.begin(), order.end(), id,
-                                       [&](std::size_t k, std::uint64_t x) { return stored_ids[k] < x; });
-      if (it == order.end() || stored_ids[*it] != id)
-        fail(name, "has no entry for global id " + std::to_string(id) + " (another mesh?)");
-      values.insert(values.end(), stored.begin() + *it * components, stored.begin() + (*it + 1) * components);
+                                       [&](std::size_t k, std::uint64_t x) { return met_ids[k] < x; });
+      const bool found = it != order.end() && met_ids[*it] == id;
+      if (!found)
+        missing = std::min(missing, id);
+      for (unsigned int c = 0; c < components; ++c)
+        answers.push_back(found ? met_values[*it * components + c] : 0.0);
     }
+    MPI_Allreduce(MPI_IN_PLACE, &missing, 1, MPI_UINT64_T, MPI_MIN, comm);
+    if (missing != std::numeric_limits<std::uint64_t>::max())
+      fail(name, "has no entry for global id " + std::to_string(missing) + " (another mesh?)");
+    for (int &c : received)
+      c *= int(components);
+    const auto back = exchange(comm, answers, received, value_counts, MPI_DOUBLE);
+    std::vector<double> values(ids.size() * components);
+    std::size_t         k = 0;
+    for (int r = 0; r < size; ++r)
+      for (const std::size_t i : asked[r])
+      {
+        std::copy(back.begin() + k, back.begin() + k + components, values.begin() + i * components);
+        k += components;
+      }
     return values;
   }
 } // namespace heart

@@ -145,6 +145,8 @@ namespace heart
       std::memcpy(static_cast<void *>(&into), bytes.data(), sizeof(T));
     }
     /// The values of the given global ids, `components` each; throws if one is missing.
+    /// Collective over the reader's communicator: each rank reads a slice of the file and the
+    /// entries travel to the ranks that ask for them, so a rank's memory follows its own part.
     std::vector<double> get_field(const std::string &name, const std::vector<std::uint64_t> &ids,
                                   unsigned int components) const;
 
@@ -153,6 +155,7 @@ namespace heart
     [[noreturn]] void fail(const std::string &name, const std::string &what) const;
 
     std::string   path;
+    MPI_Comm      comm;
     long long     handle = -1; // hid_t
     unsigned long step_ = 0;
     double        time_ = 0;

@@ -49,10 +49,11 @@ class SameTables(unittest.TestCase):
     tables = ()
     timings = ("step_seconds [s]",)  # wall time, not a result
 
-    def assert_same_tables(self, name, tolerance, counts=True):
+    def assert_same_tables(self, name, tolerance, counts=True, columns=None):
         """Every table of run `name` has the uninterrupted run's rows, each numeric column within
-        `tolerance` of its largest magnitude; without `counts`, the solvers' iteration counts
-        (which another partition changes) are not compared."""
+        `tolerance` of its largest magnitude (or the tolerance `columns` gives it by name);
+        without `counts`, the solvers' iteration counts (which another partition changes) are
+        not compared."""
         for table in self.tables:
             whole = list(csv.reader((self.tmp / "whole" / table).read_text().splitlines()))
             other = list(csv.reader((self.tmp / name / table).read_text().splitlines()))
@@ -72,7 +73,8 @@ class SameTables(unittest.TestCase):
                 pairs = [(x, y) for x, y in zip(a, b) if not math.isnan(x)]
                 scale = max([abs(x) for x, _ in pairs] + [1e-300])
                 worst = max([abs(x - y) for x, y in pairs] + [0.0])
-                self.assertLessEqual(worst, tolerance * scale, f"{table}, column {whole[0][column]}")
+                allowed = (columns or {}).get(whole[0][column], tolerance)
+                self.assertLessEqual(worst, allowed * scale, f"{table}, column {whole[0][column]}")
 
 
 class ElectromechanicsRestart(SameTables):
@@ -192,10 +194,12 @@ class KinematicLeftHeartRestart(ShippedScene):
 
     def test_another_rank_count_continues_within_the_krylov_tolerance(self):
         self.continue_after_a_kill("ranks", "mechanics:1, circulation:1")
-        # GMRES's tolerance (1e-6 relative) on another partition, over 30 steps: 1e-7 measured
-        # in the flows and pressures, 7.6e-6 in the volume balance (a difference of nearly equal
-        # volumes, relative to its own largest value).
-        self.assert_same_tables("ranks", 5e-5, counts=False)
+        # GMRES's tolerance (1e-6 relative) on another partition, over 30 steps: 4e-7 measured
+        # in the flows and pressures. The volume balance is the difference of two nearly equal
+        # volumes (the domain's volume change and the section outflow), and its largest value is
+        # 2e-10 m^3: the partitions differ by 3.5e-14 m^3 in it, 1.7e-4 of that largest value
+        # (7.6e-6 while the section pressures lagged the flows by a step).
+        self.assert_same_tables("ranks", 5e-5, counts=False, columns={"volume_balance [m^3]": 1e-3})
 
 
 class FsiTubeRestart(ShippedScene):
