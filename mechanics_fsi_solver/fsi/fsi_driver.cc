@@ -114,20 +114,31 @@ namespace heart::mechanics
 
   void FsiDriver::receive_step_data(long step, double t, const Partners &partners)
   {
-    fluid.set_mesh_displacement(partners.ale.receive_lifting(step)); // d_ALE^{n+1}, u_ALE^{n+1}
+    // The waits are timed apart: EP and ALE run at the same time on d^n, and these two timers
+    // are what their concurrency leaves of their cost in the step (docs/left_heart.md).
+    {
+      Timers::Scope scope(context.timers.section("coupling: waiting for d_ALE (ale_solver)"));
+      fluid.set_mesh_displacement(partners.ale.receive_lifting(step)); // d_ALE^{n+1}, u_ALE^{n+1}
+    }
     fluid.begin_step(t); // u^n, the prescribed section pressures of t^{n+1}
     if (valves)
       for (const std::string &line : valves->step(t, fluid)) // by the control-volume pressures of u^n
         context.logger.info(line);
-    Timers::Scope scope(context.timers.section("coupling exchange"));
     if (partners.circulation)
+    {
+      Timers::Scope scope(context.timers.section("coupling exchange"));
       partners.circulation->exchange(step, fluid, circulation_sections); // Q^{n+1} out, p^{n+1} in
+    }
     if (partners.ep)
+    {
+      Timers::Scope scope(context.timers.section("coupling: waiting for T_act (ep_solver)"));
       partners.ep->receive_tension(step, solid); // T_act^{n+1}
+    }
   }
 
   void FsiDriver::send_wall(long step, const Partners &partners)
   {
+    Timers::Scope scope(context.timers.section("coupling: sending d"));
     partners.ale.send_wall(step, system.wall_at_fluid());
     if (partners.ep)
       partners.ep->send_displacement(step);
