@@ -130,8 +130,9 @@ namespace heart::circulation
         add_compartment(l, "Systemic arteries", &P::AR_SYS, p_AR_SYS, Q_AR_SYS);
         add_compartment(l, "Systemic veins", &P::VEN_SYS, p_VEN_SYS, Q_VEN_SYS);
         add_compartment(l, "Pulmonary arteries", &P::AR_PUL, p_AR_PUL, Q_AR_PUL);
-        // Coupled to a 3D left heart, the pulmonary veins' L only enters p_in (as L dQ/dt), and
-        // may be 0 (docs/left_heart.md); the 0D left heart divides by it (circulation_solver).
+        // Coupled to a 3D left heart, the pulmonary veins' L only enters p_in's derivative by the
+        // flux (R + L/Δt, which the fluid takes implicitly), and may be 0 (docs/left_heart.md);
+        // the 0D left heart divides by it (circulation_solver).
         add_compartment(l, "Pulmonary veins", &P::VEN_PUL, p_VEN_PUL, Q_VEN_PUL, Check::non_negative);
         l.push_back({"Systemic arteries", "R_upstream", "mmHg s/mL",
                      "resistance between the aortic valve and the systemic arteries",

@@ -54,7 +54,8 @@ namespace heart::circulation
     /// (pulmonary_vein_impedance), which is the equation with dQ/dt = (Q' - Q)/Δt, implicit.
     double pulmonary_outlet_pressure(const State &c) const;
     /// Z = -dp_LA^in/dQ over a step Δt [mmHg s/mL]. The change of p_VEN^PUL itself with Q
-    /// within the step (Δt/C, 5e-6 of Z for the reference paper's veins) is left out.
+    /// within the step (Δt/C, 5e-6 of Z for the reference paper's veins) is left out, as is
+    /// that of p_AR^SYS in the aorta's R_upstream (1.3e-3 of it).
     double pulmonary_vein_impedance(double dt) const;
 
     Algebraic evaluate(double t, const State &c) const;

@@ -95,6 +95,19 @@ namespace heart
       return length;
     }
 
+    /// The rank where a stored entry and its requests meet. The ids are structured (a P1
+    /// scalar field's are multiples of one stride), so they are mixed first (the splitmix64
+    /// finaliser) to spread over every rank.
+    int meeting_rank(std::uint64_t id, int size)
+    {
+      id ^= id >> 30;
+      id *= 0xbf58476d1ce4e5b9ULL;
+      id ^= id >> 27;
+      id *= 0x94d049bb133111ebULL;
+      id ^= id >> 31;
+      return int(id % std::uint64_t(size));
+    }
+
     /// Elements [offset, offset + count) of a 1D dataset. Collective: every rank of the file
     /// calls it, possibly with count 0; independent: any rank alone.
     template <typename T>
@@ -377,7 +390,7 @@ namespace heart
                                                   unsigned int components) const
   {
     // Partitioned: rank r reads the r-th slice of the stored entries, and both the stored
-    // entries and the requests meet at rank id % size, which answers the requests. No rank holds
+    // entries and the requests meet at the id's meeting rank, which answers the requests. No rank holds
     // more than its slice and its own entries, whatever the writer's rank count.
     const std::uint64_t length = stored_length(handle, path, name + ".ids");
     if (stored_length(handle, path, name) != length * components)
@@ -386,14 +399,29 @@ namespace heart
     int rank, size;
     MPI_Comm_rank(comm, &rank);
     MPI_Comm_size(comm, &size);
-    const std::uint64_t first = length * rank / size, count = length * (rank + 1) / size - first;
-    const auto stored_ids = read_slab<std::uint64_t>(handle, path, name + ".ids", H5T_NATIVE_UINT64, first, count);
-    const auto stored = read_slab<double>(handle, path, name, H5T_NATIVE_DOUBLE, first * components, count * components);
+    const std::uint64_t        first = length * rank / size, count = length * (rank + 1) / size - first;
+    std::vector<std::uint64_t> stored_ids;
+    std::vector<double>        stored;
+    std::string                unread;
+    try
+    {
+      stored_ids = read_slab<std::uint64_t>(handle, path, name + ".ids", H5T_NATIVE_UINT64, first, count);
+      stored     = read_slab<double>(handle, path, name, H5T_NATIVE_DOUBLE, first * components, count * components);
+    }
+    catch (const RunError &e)
+    {
+      unread = e.what();
+    }
+    // A rank that could not read its slice stops every rank here, not in the exchanges below.
+    int failed = !unread.empty();
+    MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, comm);
+    if (failed)
+      throw RunError(unread.empty() ? "checkpoint '" + path + "': another rank cannot read '" + name + "'" : unread);
 
     // The stored entries to their meeting ranks.
     std::vector<std::vector<std::size_t>> to(size);
     for (std::size_t i = 0; i < stored_ids.size(); ++i)
-      to[stored_ids[i] % size].push_back(i);
+      to[meeting_rank(stored_ids[i], size)].push_back(i);
     std::vector<int>           counts(size), value_counts(size), received, received_values;
     std::vector<std::uint64_t> send_ids;
     std::vector<double>        send_values;
@@ -417,7 +445,7 @@ namespace heart
     // The requests to the same ranks, answered there, and the answers back in request order.
     std::vector<std::vector<std::size_t>> asked(size);
     for (std::size_t i = 0; i < ids.size(); ++i)
-      asked[ids[i] % size].push_back(i);
+      asked[meeting_rank(ids[i], size)].push_back(i);
     std::vector<std::uint64_t> requests;
     for (int r = 0; r < size; ++r)
     {

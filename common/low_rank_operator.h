@@ -24,8 +24,9 @@ namespace heart
 
   /// The operator K + Σ u_c v_cᵀ of a matrix and a LowRankTerm as Krylov solvers apply it:
   /// the matrix itself while the term is inactive, else a PETSc shell matrix that adds the term
-  /// to K x. Preconditioners are built from K alone: a rank-r term costs GMRES about r more
-  /// iterations (the preconditioned operator is the identity plus a rank-r matrix).
+  /// to K x. Preconditioners are built from K alone. With an exact one (an LU) the preconditioned
+  /// operator is the identity plus a rank-r matrix, and the term costs GMRES about r more
+  /// iterations; with AMG or a block preconditioner it adds a rank-r part to P⁻¹K.
   class LowRankOperator
   {
   public:

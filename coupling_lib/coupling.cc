@@ -529,10 +529,14 @@ namespace heart::coupling
         for (const auto &d : replay->differences())
           report.push_back({d.channel, d.records, d.max_abs, d.max_rel});
         std::string failures;
+        bool        last_bits = true; // every failing channel within round-off of the recording
         for (const auto &d : report)
           if ((settings.replay_tolerance == 0 && d.max_abs > 0) ||
               (settings.replay_tolerance > 0 && d.max_rel > settings.replay_tolerance))
-            failures += "\n  channel '" + d.channel + "': " + describe(d);
+            {
+              failures += "\n  channel '" + d.channel + "': " + describe(d);
+              last_bits = last_bits && d.max_rel < 1e-13;
+            }
         replay.reset();
         finished = true;
         if (!failures.empty())
@@ -542,6 +546,12 @@ namespace heart::coupling
               allowed << "bitwise";
             else
               allowed << "relative tolerance " << settings.replay_tolerance;
+            // Sparse direct and AMG solvers on OpenBLAS differ in the last bits from one run to the
+            // next on some processors: say so, instead of leaving it to look like a bug.
+            if (settings.replay_tolerance == 0 && last_bits)
+              failures += "\n  These are last-bit differences, which the linear solvers' libraries can give "
+                          "from one run to the next (docs/coupling.md); 'set Replay tolerance = 1e-13' in "
+                          "subsection Coupling accepts them.";
             throw CouplingError(exit_run_failure,
                                 "replayed outputs differ from the recording (" + allowed.str() + "):" + failures);
           }

@@ -557,6 +557,18 @@ namespace heart::mechanics
 
   void FluidDynamics::set_section_pressure(const std::vector<unsigned int> &ids, double p0, double Z, double F0)
   {
+    // A negative impedance would make the term anti-dissipative, and an id in two groups would
+    // get one pressure but two Jacobian terms.
+    if (!(Z >= 0) || !std::isfinite(p0) || !std::isfinite(F0))
+      throw RunError("fluid: section pressure " + std::to_string(p0) + " Pa with dp/dF = " + std::to_string(Z) +
+                     " Pa s/m^3 at the flux " + std::to_string(F0) + " m^3/s: needs finite values and dp/dF >= 0");
+    if (ids.empty())
+      return;
+    for (const auto &group : impedance_sections)
+      if (group.ids != ids)
+        for (const unsigned int id : ids)
+          if (std::find(group.ids.begin(), group.ids.end(), id) != group.ids.end())
+            throw RunError("fluid: the section " + std::to_string(id) + " is in two groups of a 0D pressure");
     for (auto &group : impedance_sections)
       if (group.ids == ids)
       {

@@ -97,10 +97,12 @@ namespace heart::mechanics
     /// p = p0 + Z (F - F0), F the outward flux Σ ∫ (u - u_ALE)·n over them at the solution, F0
     /// the flux p0 was computed for [m^3/s], Z = dp/dF >= 0 [Pa s/m^3] (the pulmonary veins'
     /// R + L/Δt). The Jacobian then carries Z b bᵀ, b_i = ∫ N_i·n over the sections
-    /// (low_rank()), and p follows every iterate.
+    /// (low_rank()), and p follows every iterate. Z < 0, a non-finite value or a section already
+    /// in another group is a RunError; no sections, nothing.
     void set_section_pressure(const std::vector<unsigned int> &ids, double p0, double Z, double F0);
     /// The sections' impedance term of the last Jacobian, in its system's layout (active when
-    /// some Z > 0); the system's constrained rows are the caller's to zero (constrain()).
+    /// some Z > 0). assemble() zeroes the block's own Dirichlet rows in it; a system that adds
+    /// the block's cells with add_cells() zeroes its constrained rows (constrain()).
     LowRankTerm &low_rank() { return impedance; }
 
     /// ∫ (u - u_ALE)·n over the faces with boundary id `id` (outward n) [m^3/s].

@@ -146,38 +146,49 @@ namespace
 
   TEST(Checkpoint, EveryRankReadsItsOwnEntriesOfAFieldTheOthersWroteWithRepeats)
   {
-    // Each rank writes ids r, r + size, ... of 0..99, every third twice (the cells' vertices
-    // of a field by cell vertex); each asks for others' ids, in its own order, with repeats.
+    // Two writers: all ranks, each a contiguous block of the ids 0..99 with every third id
+    // twice (the cells' vertices of a field by cell vertex), and rank 0 alone, all of them in
+    // reverse (another rank count). Every rank reads both on all ranks, asking for others'
+    // ids in its own order, with repeats; the stored entries cross ranks to meet the requests.
     SharedFolder folder;
     int          rank = 0, size = 1;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     MPI_Comm_size(MPI_COMM_WORLD, &size);
     const auto entry = [](std::uint64_t id) { return std::vector<double>{double(id), 0.5 * double(id), -double(id)}; };
-    {
+    const auto write = [&](MPI_Comm comm, const std::string &who, std::uint64_t first, std::uint64_t end, bool reverse) {
       std::vector<std::uint64_t> written;
       std::vector<double>        d;
-      for (std::uint64_t id = rank; id < 100; id += size)
-        for (std::uint64_t copy = 0; copy <= (id % 3 == 0); ++copy)
+      for (std::uint64_t k = first; k < end; ++k)
+        for (std::uint64_t copy = 0; copy <= (k % 3 == 0); ++copy)
         {
+          const std::uint64_t id = reverse ? 99 - k : k;
           written.push_back(id);
           const auto e = entry(id);
           d.insert(d.end(), e.begin(), e.end());
         }
-      CheckpointWriter out(MPI_COMM_WORLD, folder.path, "mechanics", 4, 0.0);
+      CheckpointWriter out(comm, folder.path, who, 4, 0.0);
       out.add_field("d", written, d, 3);
       out.commit();
-    }
-    const CheckpointReader     in(MPI_COMM_WORLD, folder.path, "mechanics", 4);
+    };
+    write(MPI_COMM_WORLD, "mechanics", 100 * rank / size, 100 * (rank + 1) / size, false);
+    if (rank == 0)
+      write(MPI_COMM_SELF, "ale", 0, 100, true);
+    MPI_Barrier(MPI_COMM_WORLD);
     std::vector<std::uint64_t> asked;
     for (std::uint64_t k = 0; k < 40; ++k)
       asked.push_back((97 * k + 13 * std::uint64_t(rank + 1)) % 100);
     asked.push_back(asked.front());
-    const std::vector<double> back = in.get_field("d", asked, 3);
-    ASSERT_EQ(back.size(), 3 * asked.size());
-    for (std::size_t i = 0; i < asked.size(); ++i)
-      EXPECT_EQ((std::vector<double>(back.begin() + 3 * i, back.begin() + 3 * i + 3)), entry(asked[i]))
-        << "id " << asked[i];
+    for (const std::string who : {"mechanics", "ale"})
+    {
+      const CheckpointReader    in(MPI_COMM_WORLD, folder.path, who, 4);
+      const std::vector<double> back = in.get_field("d", asked, 3);
+      ASSERT_EQ(back.size(), 3 * asked.size());
+      for (std::size_t i = 0; i < asked.size(); ++i)
+        EXPECT_EQ((std::vector<double>(back.begin() + 3 * i, back.begin() + 3 * i + 3)), entry(asked[i]))
+          << who << ", id " << asked[i];
+    }
     // An id only one rank asks for and nobody wrote: every rank gets the error (none waits).
+    const CheckpointReader in(MPI_COMM_WORLD, folder.path, "mechanics", 4);
     try
     {
       in.get_field("d", rank == size - 1 ? std::vector<std::uint64_t>{5, 123} : std::vector<std::uint64_t>{5}, 3);

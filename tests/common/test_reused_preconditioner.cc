@@ -174,7 +174,7 @@ namespace
   TEST_F(Fixture, ALowRankTermIsSolvedWithThePreconditionerOfTheSparsePart)
   {
     // A = K + Z w wᵀ with w the sum of the first rows' unit vectors: the shape of a 0D
-    // impedance on a section (docs/fluid.md). Against Sherman–Morrison from two solves with K:
+    // impedance on a section (docs/valves.md). Against Sherman–Morrison from two solves with K:
     // x = y - (wᵀy / (1/Z + wᵀs)) s, y = K⁻¹b, s = K⁻¹w.
     const double            Z = 3.0;
     heart::LowRankTerm      term;

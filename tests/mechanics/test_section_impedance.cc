@@ -2,9 +2,10 @@
 // set_section_pressure with an impedance; the pulmonary veins' p = p_VEN - R Q - L dQ/dt of the
 // reference paper's app. B): the residual takes p = p0 + Z (F - F0) at the iterate's flux F,
 // and the Jacobian with its rank-one term Z b bᵀ (LowRankOperator) is the residual's exact
-// derivative. The semi-implicit step is linear in u, so a finite difference of the residual
-// must match the Jacobian to round-off; without the term it misses by Z (bᵀδ) b. On one rank
-// and on two.
+// derivative. What the term adds to the residual is linear in u, so its part of a finite
+// difference must match the Jacobian's term to round-off (the element's own Jacobian misses its
+// residual by 2e-6 here, with and without the term); without the term it misses by Z (bᵀδ) b.
+// On one rank and on two.
 
 #include "cell_matrix.h"
 #include "fluid_dynamics.h"
