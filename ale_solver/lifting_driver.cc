@@ -17,6 +17,9 @@ namespace heart::ale
       s.max_iterations      = p.max_newton_iterations;
       s.tolerance           = p.newton_tolerance;
       s.increment_tolerance = 1e-12; // round-off of d_ALE
+      // Newton reaches about 3 times the residual's round-off (docs/ale.md): 10 times it is
+      // converged, whatever the step's tolerance relative to its own first residual asks.
+      s.round_off_factor    = 10;
       s.linear_tolerance    = p.linear_tolerance;
       s.linear              = p.choice.linear(); // one solve
       s.timer               = "ale linear solve";

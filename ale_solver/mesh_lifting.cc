@@ -62,6 +62,7 @@ namespace heart::ale
     accepted         = space.owned_vector();
     previous         = space.owned_vector();
     masked           = space.owned_vector();
+    magnitude        = space.owned_vector();
     ghosted          = space.ghosted_vector();
     ghosted_accepted = space.ghosted_vector();
     space.gather(ghosted, gathered);
@@ -175,10 +176,12 @@ namespace heart::ale
     operator_assembled = operator_assembled || jacobian;
     Timers::Scope scope(timers.section(jacobian ? "ale assembly (residual + Jacobian)" : "ale assembly (residual)"));
     residual = 0;
+    if (!linear())
+      magnitude = 0;
     CellSystem                                   s;
     std::array<double, 12>                       cell_d;
     std::vector<dealii::types::global_dof_index> indices(12);
-    std::vector<double>                          R(12);
+    std::vector<double>                          R(12), R_magnitude(12);
     std::string                                  inverted;
     for (unsigned int k = 0; k < cells.size(); ++k)
     {
@@ -200,10 +203,31 @@ namespace heart::ale
       indices.assign(dofs.begin() + 12 * k, dofs.begin() + 12 * (k + 1));
       std::copy(s.R.begin(), s.R.end(), R.begin());
       residual.add(indices, R);
+      if (!linear()) // a linear lifting's one solve has no stopping test
+      {
+        std::transform(R.begin(), R.end(), R_magnitude.begin(), [](double r) { return std::abs(r); });
+        magnitude.add(indices, R_magnitude);
+      }
       if (jacobian)
         jacobian->set_cell(k, s.K.data());
     }
+    // Before finish_assembly, which throws for a rejected cell: a backtracking Newton assembles
+    // again, and PETSc refuses to reset a vector with additions pending.
+    if (!linear())
+    {
+      magnitude.compress(dealii::VectorOperation::add);
+      zero_fixed_rows(magnitude);
+      round_off = std::numeric_limits<double>::epsilon() * magnitude.l2_norm();
+    }
     return finish_assembly(residual, jacobian, fixed_rows, true, "ale", inverted, "at t = " + std::to_string(time) + " s");
+  }
+
+  void MeshLifting::zero_fixed_rows(dealii::PETScWrappers::MPI::Vector &v) const
+  {
+    const std::vector<PetscScalar> zeros(fixed_rows.size(), 0.0);
+    check_petsc(VecSetValues(static_cast<const Vec &>(v), PetscInt(fixed_rows.size()), fixed_rows.data(), zeros.data(), INSERT_VALUES),
+                "VecSetValues");
+    v.compress(dealii::VectorOperation::insert);
   }
 
   bool MeshLifting::evaluate(const LiftingCell &cell, const double *cell_d, CellSystem &s) const
@@ -225,10 +249,7 @@ namespace heart::ale
     // The Krylov solve meets the identity rows of the boundary DoFs only to its (loose)
     // tolerance: their increment is zeroed so that d_ALE matches the wall exactly.
     masked = increment;
-    const std::vector<PetscScalar> zeros(fixed_rows.size(), 0.0);
-    check_petsc(VecSetValues(static_cast<const Vec &>(masked), PetscInt(fixed_rows.size()), fixed_rows.data(), zeros.data(), INSERT_VALUES),
-                "VecSetValues");
-    masked.compress(dealii::VectorOperation::insert);
+    zero_fixed_rows(masked);
     d += masked;
     ghosted = d;
     space.gather(ghosted, gathered);

@@ -47,6 +47,7 @@ namespace heart::ale
     double assemble(dealii::PETScWrappers::MPI::Vector &residual, CellMatrix *jacobian) override;
     void   update(const dealii::PETScWrappers::MPI::Vector &increment) override;
     double solution_norm() const override { return d.l2_norm(); }
+    double residual_round_off() const override { return round_off; }
     /// The last solve's d_ALE is accepted (the incremental formulation's next base).
     void accept_step();
     /// Puts the last accepted d_ALE back (after a failed step, so that it can be written).
@@ -84,6 +85,7 @@ namespace heart::ale
     void find_constraints();
     /// The step's wall displacement on the moving boundaries, 0 on the fixed ones.
     void set_boundary_values();
+    void zero_fixed_rows(dealii::PETScWrappers::MPI::Vector &v) const;
     /// Of the current d_ALE over this rank's cells.
     double min_det_F() const;
     /// F = I + ∇d_ALE of cell k (current d_ALE, reference cell).
@@ -136,6 +138,9 @@ namespace heart::ale
     dealii::PETScWrappers::MPI::Vector           d, ghosted, accepted, ghosted_accepted;
     dealii::PETScWrappers::MPI::Vector           previous; ///< d_ALE^(n-1), for the extrapolated guess
     dealii::PETScWrappers::MPI::Vector           masked;   ///< a Newton increment, 0 on the boundary DoFs
+    /// Per row the sum of |cell contributions| of the last residual, 0 on the boundary DoFs.
+    dealii::PETScWrappers::MPI::Vector           magnitude;
+    double                                       round_off = 0;
     bool                                         has_previous = false;
     std::vector<double>                          gathered, gathered_base;
   };

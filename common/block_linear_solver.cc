@@ -25,6 +25,12 @@ namespace heart
     check_petsc(KSPSetType(ksp, method == Method::cg_amg ? KSPCG : method == Method::direct ? KSPFGMRES : KSPGMRES),
                 "KSPSetType");
     check_petsc(KSPGMRESSetRestart(ksp, 200), "KSPGMRESSetRestart");
+    // GMRES + GAMG right-preconditioned too, so that its tolerance is on the true residual, as
+    // an inexact Newton's convergence assumes. PETSc's default left preconditioning tests the
+    // preconditioned residual, which a residual the AMG cycle nearly annihilates passes
+    // unreduced: a candidate for ale_solver's one stall (docs/ale.md, "Newton's stopping test").
+    if (method == Method::amg)
+      check_petsc(KSPSetPCSide(ksp, PC_RIGHT), "KSPSetPCSide");
   }
 
   BlockLinearSolver::~BlockLinearSolver()

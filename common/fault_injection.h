@@ -1,17 +1,20 @@
 #pragma once
 
-#include <optional>
 #include <string>
+#include <vector>
 
 namespace heart
 {
-  /// A fault the reliability tests inject into a real run (docs/reliability.md), from the
-  /// environment: HEART_FAULT="<program>:<step>:<kind>", kind one of
+  /// Faults the reliability tests inject into a real run (docs/reliability.md), from the
+  /// environment: HEART_FAULT="<program>:<step>:<kind>[,<program>:<step>:<kind>...]", after
+  /// that step, kind one of
   ///   kill   the process sends itself SIGKILL (a crash: nothing is flushed or closed),
   ///   throw  a RunError, handled like any failure of the run,
   ///   hang   the process stops responding (sleeps forever; its partners must notice),
-  ///   nan    the next field it sends to a partner carries a NaN (coupling_lib stops it).
-  /// Unset, as in every normal run, it costs one comparison per step.
+  ///   nan    the next field it sends to a partner carries a NaN (coupling_lib stops it),
+  ///   slow   every later Newton iteration takes 1.5 s longer (a long computation, during
+  ///          which a partner's failure must still let it write its state).
+  /// Unset, as in every normal run, it costs one comparison per step and one per iteration.
   class FaultInjection
   {
   public:
@@ -19,6 +22,8 @@ namespace heart
     explicit FaultInjection(const std::string &program);
     /// Called once per time step by the program's progress report.
     void at_step(unsigned long step) const;
+    /// Called by Newton between its iterations: the `slow` fault's delay, once struck.
+    static void at_iteration();
 
   private:
     struct Fault
@@ -26,6 +31,6 @@ namespace heart
       unsigned long step;
       std::string   kind;
     };
-    std::optional<Fault> fault;
+    std::vector<Fault> faults;
   };
 } // namespace heart

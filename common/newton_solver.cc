@@ -1,6 +1,8 @@
 #include "newton_solver.h"
 
 #include "errors.h"
+#include "fault_injection.h"
+#include "job.h"
 
 #include <sstream>
 
@@ -15,6 +17,8 @@ namespace heart
     line << ", GMRES";
     for (const unsigned int k : linear_iterations)
       line << " " << k;
+    if (round_off > 0)
+      line << ", round-off of |R| " << round_off << (at_round_off ? " (reached)" : "");
     return line.str();
   }
 
@@ -55,18 +59,27 @@ namespace heart
     double       last_increment = 0;
     for (unsigned int it = 0; it <= s.max_iterations; ++it)
     {
+      if (it > 0)
+      {
+        FaultInjection::at_iteration();
+        coupling::stop_together_if_partner_failed(residual.get_mpi_communicator());
+      }
       const bool   with_jacobian =
         s.jacobian_with_residual || (it == 0 ? start.at_least_one_solve : it < start.expected_iterations);
       const double norm          = assemble_or_backtrack(it, with_jacobian);
       record.residuals.push_back(norm);
+      record.round_off = block.residual_round_off();
       if (it == 0)
         reference = std::max(reference, norm);
-      if ((it > 0 || !start.at_least_one_solve) &&
-          (norm <= s.tolerance * reference || norm == 0 ||
-           (it > 0 && last_increment <= s.increment_tolerance * block.solution_norm())))
+      if (it > 0 || !start.at_least_one_solve)
       {
-        record.converged = true;
-        return record;
+        record.at_round_off = norm > s.tolerance * reference && norm <= s.round_off_factor * record.round_off;
+        if (norm <= s.tolerance * reference || norm == 0 || record.at_round_off ||
+            (it > 0 && last_increment <= s.increment_tolerance * block.solution_norm()))
+        {
+          record.converged = true;
+          return record;
+        }
       }
       if (it == s.max_iterations)
         break;

@@ -24,6 +24,10 @@ namespace heart
     /// x += δ.
     virtual void   update(const dealii::PETScWrappers::MPI::Vector &increment) = 0;
     virtual double solution_norm() const = 0;
+    /// The round-off of the last assembled |R|: the unit round-off times the norm of the rows'
+    /// sums of the magnitudes of their cell contributions (0: the block does not say). A
+    /// residual near it is noise, which no Newton step reduces.
+    virtual double residual_round_off() const { return 0; }
   };
 
   /// The linear solver of a block's system (its preconditioner knows the block's structure).
@@ -45,9 +49,14 @@ namespace heart
     std::vector<double>       residuals;          ///< |R| before each iteration and at the end
     std::vector<unsigned int> linear_iterations;
     bool                      converged = false;
+    /// Converged because |R| reached the block's round-off floor (NewtonSettings), not the
+    /// tolerance.
+    bool                      at_round_off = false;
+    double                    round_off    = 0; ///< the block's residual round-off at the last check
 
     unsigned int iterations() const { return unsigned(linear_iterations.size()); }
-    /// "|R| r0 r1 ... , GMRES k0 k1 ..." for the log and error messages.
+    /// "|R| r0 r1 ... , GMRES k0 k1 ..." (and the round-off of |R|, if known) for the log and
+    /// error messages.
     std::string history() const;
   };
 
@@ -59,6 +68,10 @@ namespace heart
     /// starts at round-off cannot shrink by the relative tolerance.
     double       increment_tolerance = 1e-10;
     double       linear_tolerance    = 1e-8;
+    /// Or converged when |R| is below this multiple of the block's residual round-off
+    /// (NonlinearBlock::residual_round_off): a small step's tolerance relative to its own small
+    /// first residual can lie below what the residual can be computed to.
+    double       round_off_factor    = 0;
     /// The problem is linear (the semi-implicit fluid): one solve, no check after it.
     bool         linear              = false;
     /// Assemble the Jacobian with every residual, or only once the residual shows another

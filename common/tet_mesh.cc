@@ -226,6 +226,53 @@ namespace heart
                          std::to_string(mesh.face_ids[f]) + ") is not a face of any cell");
   }
 
+  TetMesh kuhn_box(unsigned int n, double size, const std::function<unsigned int(unsigned int, bool)> &face_id)
+  {
+    if (n == 0 || !(size > 0))
+      throw std::invalid_argument("kuhn_box: needs n >= 1 and a positive size");
+    TetMesh    m;
+    const auto id = [n](unsigned int i, unsigned int j, unsigned int k) { return (k * (n + 1) + j) * (n + 1) + i; };
+    // Exactly 0 and size on the faces, which the tagging below compares with.
+    const auto coordinate = [n, size](unsigned int i) { return i == n ? size : size * i / n; };
+    for (unsigned int k = 0; k <= n; ++k)
+      for (unsigned int j = 0; j <= n; ++j)
+        for (unsigned int i = 0; i <= n; ++i)
+          m.points.push_back({coordinate(i), coordinate(j), coordinate(k)});
+    // The six paths from a cube's corner 0 to its corner 7, one tetrahedron each.
+    const unsigned int paths[6][2] = {{1, 3}, {1, 5}, {2, 3}, {2, 6}, {4, 5}, {4, 6}};
+    for (unsigned int k = 0; k < n; ++k)
+      for (unsigned int j = 0; j < n; ++j)
+        for (unsigned int i = 0; i < n; ++i)
+          for (const auto &path : paths)
+          {
+            const auto corner = [&](unsigned int c) { return id(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1)); };
+            m.cells.push_back({corner(0), corner(path[0]), corner(path[1]), corner(7)});
+            if (signed_volume(m, m.cells.size() - 1) < 0)
+              std::swap(m.cells.back()[1], m.cells.back()[2]);
+            m.materials.push_back(1);
+          }
+    // A cell face is a boundary face when its three vertices share a coordinate at 0 or size.
+    for (const auto &c : m.cells)
+      for (unsigned int skip = 0; skip < 4; ++skip)
+      {
+        std::array<unsigned int, 3> f;
+        for (unsigned int v = 0, k = 0; v < 4; ++v)
+          if (v != skip)
+            f[k++] = c[v];
+        for (unsigned int axis = 0; axis < 3; ++axis)
+          for (const bool at_max : {false, true})
+          {
+            const double x = at_max ? size : 0.0;
+            if (m.points[f[0]][axis] == x && m.points[f[1]][axis] == x && m.points[f[2]][axis] == x)
+            {
+              m.faces.push_back(f);
+              m.face_ids.push_back(face_id(axis, at_max));
+            }
+          }
+      }
+    return m;
+  }
+
   TetMesh submesh(const TetMesh &mesh, const std::function<bool(unsigned int)> &keep_material,
                   std::vector<unsigned int> *global_vertex)
   {

@@ -67,6 +67,10 @@ namespace heart
   /// Every face of every cell, each as its sorted vertex triple.
   std::set<std::array<unsigned int, 3>> cell_faces(const TetMesh &mesh);
 
+  /// The box [0, size]³ cut into n³ cubes of six positive tetrahedra each (Kuhn's subdivision),
+  /// material 1, its boundary triangles tagged by `face_id(axis, at_max)` (axis 0-2; at_max: on
+  /// the face x_axis = size). For tests and manufactured problems.
+  TetMesh kuhn_box(unsigned int n, double size, const std::function<unsigned int(unsigned int, bool)> &face_id);
   /// The cells whose material passes the filter, with their own vertex numbering, and the faces
   /// that lie on them. `global_vertex` (if given) receives the parent index of every vertex.
   TetMesh submesh(const TetMesh &mesh, const std::function<bool(unsigned int)> &keep_material,

@@ -364,4 +364,23 @@ namespace heart::coupling
     // The failing process ends the job; waiting longer than it is the fallback.
     abort_when_all_written(ExitCode(code), window(ExitCode(code)) + 2.0);
   }
+
+  void stop_together_if_partner_failed(MPI_Comm own)
+  {
+    if (!the_job || the_job->n_apps() == 1)
+      return;
+    int        arrived = 0, any = 0;
+    MPI_Status status;
+    MPI_Iprobe(MPI_ANY_SOURCE, failure_tag, MPI_COMM_WORLD, &arrived, &status);
+    MPI_Allreduce(&arrived, &any, 1, MPI_INT, MPI_MAX, own);
+    if (!any)
+      return;
+    // The notice went to every process: a rank whose copy is still on its way waits for it
+    // (stop_if_partner_failed does not return once it has one).
+    for (;;)
+      {
+        stop_if_partner_failed();
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+  }
 } // namespace heart::coupling

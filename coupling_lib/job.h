@@ -121,4 +121,10 @@ namespace heart::coupling
   /// Called while waiting: if another process reported a failure, prints who failed,
   /// writes this process's status, runs the failure hook, and stops (does not return).
   void stop_if_partner_failed();
+  /// The same between the iterations of a long computation (Newton), collective over `own`
+  /// (the ranks that compute together): when any of them has a notice, all of them stop, so
+  /// that the program writes its state before the failing program's grace runs out instead of
+  /// being aborted in the middle of its step. One MPI_Iprobe and one MPI_Allreduce; nothing
+  /// when the launch runs one program.
+  void stop_together_if_partner_failed(MPI_Comm own);
 } // namespace heart::coupling

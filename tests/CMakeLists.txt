@@ -97,6 +97,8 @@ target_link_libraries(mechanics_tests solid_mechanics)
 # ale_solver's lifting laws on one cell.
 heart_gtest(ale_tests unit ale/test_lifting_laws.cc)
 target_link_libraries(ale_tests lifting_laws)
+# Newton's stopping test on the lifting of a box (the residual's round-off floor).
+heart_mpi_gtest(lifting_newton mesh_lifting ale/test_lifting_newton.cc)
 
 # The fluid's element terms: plain C++, no mesh.
 add_executable(fluid_element_tests mechanics/test_vms_les_element.cc mechanics/test_vms_les_convergence.cc)

@@ -627,17 +627,10 @@ namespace heart::mechanics
 
   double FluidDynamics::flow_rate(const std::vector<unsigned int> &ids) const
   {
-    double flow = 0;
-    for (const unsigned int id : ids)
-      flow += flow_rate(id);
-    return flow;
-  }
-
-  double FluidDynamics::flow_rate(unsigned int id) const
-  {
+    // One reduction for the group: it is evaluated at every Newton iterate.
     double flow = 0;
     for (const Face &face : faces)
-      if (face.id == id)
+      if (std::find(ids.begin(), ids.end(), face.id) != ids.end())
       {
         const auto n = area_normal(face, vertices(face.cell));
         // P1: the face mean of u - u_ALE is the mean of its vertices' values.
@@ -647,6 +640,8 @@ namespace heart::mechanics
       }
     return dealii::Utilities::MPI::sum(flow, space.comm());
   }
+
+  double FluidDynamics::flow_rate(unsigned int id) const { return flow_rate(std::vector<unsigned int>{id}); }
 
   double FluidDynamics::mean_pressure(unsigned int id) const
   {

@@ -18,41 +18,11 @@ using namespace heart;
 
 namespace
 {
-  /// The unit cube split into 6 positive tetrahedra around the diagonal 0-6 (Kuhn), material 1,
+  /// The unit cube split into 6 positive tetrahedra around the diagonal 0-7 (Kuhn), material 1,
   /// its 12 boundary triangles tagged 20 (z = 0 face: 7).
   TetMesh cube()
   {
-    TetMesh m;
-    for (int k = 0; k < 8; ++k)
-      m.points.push_back({double(k & 1), double((k >> 1) & 1), double((k >> 2) & 1)});
-    const unsigned int paths[6][2] = {{1, 3}, {1, 5}, {2, 3}, {2, 6}, {4, 5}, {4, 6}};
-    for (const auto &p : paths)
-    {
-      m.cells.push_back({0, p[0], p[1], 7});
-      if (signed_volume(m, m.cells.size() - 1) < 0)
-        std::swap(m.cells.back()[1], m.cells.back()[2]);
-      m.materials.push_back(1);
-    }
-    for (const auto &c : m.cells)
-      for (int skip = 0; skip < 4; ++skip)
-      {
-        std::array<unsigned int, 3> f;
-        for (int i = 0, k = 0; i < 4; ++i)
-          if (i != skip)
-            f[k++] = c[i];
-        bool on_boundary = false;
-        for (int d = 0; d < 3; ++d)
-        {
-          const double x = m.points[f[0]][d];
-          on_boundary = on_boundary || (x == m.points[f[1]][d] && x == m.points[f[2]][d]);
-        }
-        if (on_boundary)
-        {
-          m.faces.push_back(f);
-          m.face_ids.push_back(m.points[f[0]][2] == 0 && m.points[f[1]][2] == 0 && m.points[f[2]][2] == 0 ? 7 : 20);
-        }
-      }
-    return m;
+    return kuhn_box(1, 1.0, [](unsigned int axis, bool at_max) { return axis == 2 && !at_max ? 7u : 20u; });
   }
 
   std::string temporary(const std::string &name) { return (std::filesystem::temp_directory_path() / name).string(); }

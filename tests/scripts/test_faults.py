@@ -121,6 +121,36 @@ class InjectedFaults(unittest.TestCase):
             self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
             self.assertIn(f"checkpoint/ep.step{step:09d}.h5", (out / "logs" / "mpirun.log").read_text())
 
+    def test_partner_in_a_long_computation_writes_its_state(self):
+        """ep_solver fails after step 3 while mechanics_fsi_solver is in step 3's Newton, whose
+        iterations take 1.5 s each from then on (HEART_FAULT slow): the solve outlasts ep_solver's
+        failure grace (2 s). mechanics_fsi_solver must see the notice between two iterations and
+        write its state, instead of being aborted in the middle of its step."""
+        with TemporaryFolder() as tmp:
+            path = short_scene(tmp)
+            faults = "ep_solver:3:throw,mechanics_fsi_solver:2:slow"
+            r = subprocess.run([PYTHON, LAUNCHER, "run", path], cwd=SOURCE, capture_output=True, text=True,
+                               timeout=600, env=dict(environment(tmp), HEART_FAULT=faults))
+            ended = time.time()
+            out = tmp / "faults"
+            log = (out / "logs" / "mpirun.log").read_text()
+            fault = re.search(r"HEART_FAULT: throw at step 3, unix time ([\d.]+)", log)
+            self.assertIsNotNone(fault, log[-2000:])
+            errors = [line for line in r.stderr.splitlines() if line.startswith("error:")]
+            self.measured.append(("ep_solver", "throw*", r.returncode, errors[0] if errors else "",
+                                  ended - float(fault.group(1))))
+            self.assertNotEqual(r.returncode, 0)
+            self.assertIn("participant 'ep'", errors[0])
+            self.assertLess(ended - float(fault.group(1)), 10.0, r.stderr)
+            self.assertRegex(log, r"\[mechanics_fsi_solver 0\] stopping: ep_solver \(rank 0, step \d+\) failed", log[-3000:])
+            # It writes the held states not yet on disk (step 2's is the periodic one).
+            self.assertRegex(log, r"\[mechanics_fsi_solver 0\] checkpoint at the failure: the state at the end of "
+                                  r"step 1 ", log[-3000:])
+            self.assertNotIn("no checkpoint at the failure", log)
+            self.check_outputs(out, path)
+            common = set.intersection(*(checkpoint_steps(out, p) for p in PROGRAMS.values()))
+            self.measured[-1] += (max(common),)
+
     def check_outputs(self, out, path):
         """What a failed run leaves must stay readable, and no process of it may be left."""
         for table in out.glob("*.csv"):
