@@ -707,16 +707,21 @@ namespace heart
     const hid_t h5 = H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
     if (h5 < 0)
       throw RunError("cannot create " + file);
+    // Without the datasets' modification times, the same fields give the same bytes: a restart
+    // compares a case folder built again with the run's (scripts/launcher.py).
+    const hid_t properties = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_obj_track_times(properties, false);
     for (const PointField &f : fields)
     {
       const hsize_t dims[2] = {f.values.size() / f.components, f.components};
       const hid_t   space   = H5Screate_simple(2, dims, nullptr);
-      const hid_t   set     = H5Dcreate2(h5, f.name.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+      const hid_t   set     = H5Dcreate2(h5, f.name.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, properties, H5P_DEFAULT);
       check_h5(set < 0 ? -1 : H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, f.values.data()),
                "writing " + f.name + " to " + file);
       H5Dclose(set);
       H5Sclose(space);
     }
+    H5Pclose(properties);
     H5Fclose(h5);
   }
 

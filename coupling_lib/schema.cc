@@ -1,5 +1,7 @@
 #include "schema.h"
 
+#include "job.h"
+
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -118,7 +120,12 @@ namespace heart::coupling
 
   std::uint64_t hash_file(const std::string &path)
   {
-    std::ifstream     in(path, std::ios::binary);
+    std::ifstream in(path, std::ios::binary);
+    // An unreadable file would hash as an empty one, and the handshake would report a mismatch
+    // of hashes instead of the missing file.
+    if (!in)
+      throw CouplingError(exit_bad_input, path + ": cannot read the scene file to hash it for the handshake (was "
+                                          "it removed or moved after the launch started?)");
     std::uint64_t     h = 1469598103934665603ull;
     std::vector<char> block(1 << 16);
     while (in.read(block.data(), std::streamsize(block.size())) || in.gcount() > 0)

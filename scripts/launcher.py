@@ -450,12 +450,58 @@ def build_case_if_needed(scene_file, folder, builder, restart):
             and stamp.read_text().strip() == case_stamp(builder):
         return
     if restart:
-        raise SceneError(f"{scene_file}: --restart: the case folder {folder}/ is missing or its "
-                         f"preprocessing scene {builder} changed since the run")
+        rebuild_case_for_restart(scene_file, Path(folder), builder)
+        return
     print(f"case folder {folder}/ is missing or out of date: building it with {builder}", flush=True)
     if run(builder) != 0:
         raise SceneError(f"{builder}: building the case folder {folder}/ failed")
     stamp.write_text(case_stamp(builder) + "\n")
+
+
+def rebuild_case_for_restart(scene_file, folder, builder):
+    """A restart needs the case the run began with. When the preprocessing scene or the program
+    that builds the case changed since (a rebuild of the programs changes the stamp), the case
+    is built again and compared with the run's, file by file: the same bytes continue the run;
+    anything else is an error, and the run's case folder is put back."""
+    folder = folder.resolve()
+    kept = folder.with_name(folder.name + ".of_the_run")
+    if kept.is_dir():  # a comparison that was interrupted: this is the run's case
+        shutil.rmtree(folder, ignore_errors=True)
+        kept.rename(folder)
+        print(f"--restart: put back the run's case folder {folder}/ from an interrupted comparison", flush=True)
+    if not (folder / "manifest.json").exists():
+        raise SceneError(f"{scene_file}: --restart: the case folder {folder}/ is missing")
+    # A case built from another case (the unloaded ventricle) needs that one as the run had it.
+    ensure_case(builder, restart=True)
+    shutil.copytree(folder, kept)
+    print(f"--restart: {builder} or the program that builds it changed since the case folder {folder}/ "
+          "was built: building it again, to compare", flush=True)
+    built, differ = False, []
+    try:
+        built = run(builder) == 0
+        differ = differing_files(kept, folder) if built else []
+    finally:
+        if not built or differ:
+            shutil.rmtree(folder, ignore_errors=True)
+            kept.rename(folder)
+    if not built:
+        raise SceneError(f"{builder}: --restart: building the case folder {folder}/ again failed "
+                         "(the run's case folder is kept)")
+    if differ:
+        raise SceneError(f"{scene_file}: --restart: the case folder that {builder} builds now differs from "
+                         f"the run's in {', '.join(differ)}; a run cannot continue on another case "
+                         f"(the run's case folder {folder}/ is kept)")
+    shutil.rmtree(kept)
+    (folder / ".built_from.sha256").write_text(case_stamp(builder) + "\n")
+    print(f"--restart: the case folder built again is the run's, byte for byte", flush=True)
+
+
+def differing_files(a, b):
+    """The names of the files that are in only one of two folders or differ (the stamp aside)."""
+    names = {p.name for p in a.iterdir()} | {p.name for p in b.iterdir()}
+    names.discard(".built_from.sha256")
+    return sorted(n for n in names
+                  if not ((a / n).is_file() and (b / n).is_file() and (a / n).read_bytes() == (b / n).read_bytes()))
 
 
 def outlive_no_launcher():
@@ -555,11 +601,11 @@ def run(scene_file, restart=False):
     scene_file = Path(scene_file)
     name, participants, out = scene_plan(scene_file)
     env = mpi_environment()
-    ensure_case(scene_file, restart)
-    check_scene(scene_file, participants, env)
     if restart and not (out / "checkpoint").is_dir():
         raise SceneError(f"{scene_file}: --restart: {out}/checkpoint/ does not exist "
                          "(no earlier run of this scene wrote a checkpoint there)")
+    ensure_case(scene_file, restart)
+    check_scene(scene_file, participants, env)
     prepare_output(out, scene_file, restart)
 
     command = ["mpirun", "--oversubscribe", "--bind-to", "none"]

@@ -72,6 +72,37 @@ class CaseFolder(unittest.TestCase):
             self.assertEqual(third.returncode, 0, third.stdout + third.stderr)
             self.assertIn("building it with", third.stdout)
 
+    def test_a_restart_builds_a_stale_case_again_and_continues_only_on_the_same_bytes(self):
+        """A restart after a change of the preprocessing scene (or of the programs) that leaves
+        the case as it was continues; one that changes the case is refused, and the run's case
+        folder stays."""
+        with TemporaryFolder() as tmp:
+            case = tmp / "case"
+            builder = land_ellipsoid_builder(tmp, case, 0.002)
+
+            def ep_scene(end_time):
+                return scene(tmp, "subsection Scene\n  set Name = ep_restart\n  set Participants = ep:1\nend\n"
+                                  f"subsection Case\n  set Folder = {case}\n  set Preprocessing scene = {builder}\nend\n"
+                                  f"subsection Time\n  set Time step = 1e-4\n  set End time = {end_time}\nend\n"
+                                  "subsection Electrophysiology\n  set Mesh = case\n  set Mesh size = 0.002\n"
+                                  "  set Stimulus shape = gaussian\n  set Stimulus points = 0.0085,0,0\n"
+                                  "  set Probes = 0.0085,0,0\n  set Probe names = wall\nend\n", "ep.prm")
+
+            first = run([PYTHON, LAUNCHER, "run", ep_scene(1e-3)], tmp)
+            self.assertEqual(first.returncode, 0, first.stdout + first.stderr)
+            builder.write_text(builder.read_text() + "# a comment changes the stamp, not the case\n")
+            same = run([PYTHON, LAUNCHER, "run", ep_scene(2e-3), "--restart"], tmp)
+            self.assertEqual(same.returncode, 0, same.stdout + same.stderr)
+            self.assertIn("building it again, to compare", same.stdout)
+            self.assertIn("the case folder built again is the run's, byte for byte", same.stdout)
+            manifest = (case / "manifest.json").read_bytes()
+            builder.write_text(builder.read_text().replace("set Mesh size = 0.002", "set Mesh size = 0.0025"))
+            other = run([PYTHON, LAUNCHER, "run", ep_scene(3e-3), "--restart"], tmp)
+            self.assertNotEqual(other.returncode, 0, other.stdout)
+            self.assertRegex(other.stderr, r"--restart: the case folder that .* builds now differs from the run's in .*manifest.json")
+            self.assertEqual((case / "manifest.json").read_bytes(), manifest, "the run's case is kept")
+            self.assertFalse((tmp / "case.of_the_run").exists())
+
     def test_displacement_field_feedback_equals_the_uniform_deformation(self):
         """d = (F - I) x, sent as a displacement field, gives the same activation as the
         prescribed uniform F; switching the feedback off gives the undeformed one."""
